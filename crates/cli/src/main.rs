@@ -1,0 +1,43 @@
+//! The `phantasis` command line.
+//!
+//! Flags are parsed by clap into plain argument structs with no I/O; each subcommand module
+//! resolves them into the settings that run and returns an exit code. Every input fault
+//! (a bad file, a bad flag, a malformed request) ends with one message per problem on stderr
+//! naming the file, line and field, exit status 2, and nothing written.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod cmd;
+
+/// How should a motion planner treat an object that may not exist?
+#[derive(Debug, Parser)]
+#[command(name = "phantasis", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Check scenario files; exit 0 when all are valid, else 2 with one message per problem.
+    Validate(cmd::validate::Args),
+    /// Answer one plan request (planner.md's JSON) and print the plan as JSON.
+    Plan(cmd::plan::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Validate(args) => cmd::validate::run(&args),
+        Command::Plan(args) => cmd::plan::run(&args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(err) => {
+            eprintln!("phantasis: {err:#}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,0 +1,99 @@
+//! The request a planner answers and the plan it returns, exactly as `planner.md` writes
+//! them in JSON.
+
+use serde::{Deserialize, Serialize};
+
+use crate::params::{DetectorRates, PlannerParams, Policy};
+
+/// One object as the planner sees it: its existence and, per support index, the truncated
+/// normal distribution of the along-path position of its face nearest to the ego.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectPrediction {
+    /// Track id.
+    pub id: u64,
+    /// Existence probability `p`, constant over the horizon.
+    pub existence: f64,
+    /// Mean along-path position of the nearest face per support index, m (absolute arc length).
+    pub mean: Vec<f64>,
+    /// Standard deviation of that position per support index, m (> 0).
+    pub std: Vec<f64>,
+    /// Along-path speed per support index, m/s.
+    pub speed: Vec<f64>,
+    /// Whether the object is on the ego's path at each support index (default: all true).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub present: Option<Vec<bool>>,
+}
+
+impl ObjectPrediction {
+    /// Presence at support index `i` (true when no flags were given).
+    pub fn is_present(&self, i: usize) -> bool {
+        self.present.as_ref().is_none_or(|p| p[i])
+    }
+}
+
+/// Everything one replan needs (`phantasis plan --input request.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanRequest {
+    /// Settings of the optimization.
+    #[serde(default)]
+    pub params: PlannerParams,
+    /// The detector rates plan C's weights are computed from.
+    pub detector: DetectorRates,
+    /// The policy to plan with.
+    pub policy: Policy,
+    /// The pinned positions `s_0..=s_P`, m (absolute arc length of the front bumper).
+    pub pinned: Vec<f64>,
+    /// The objects handed to the planner.
+    #[serde(default)]
+    pub objects: Vec<ObjectPrediction>,
+}
+
+/// The normalized weights of plan C's branches.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Weights {
+    /// Weight of branch A (the object does not exist).
+    pub a: f64,
+    /// Weight of branch B (the object exists).
+    pub b: f64,
+}
+
+/// One branch of a plan: its full sequence and forward-difference derivatives.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Branch {
+    /// "A", "B" or "Z".
+    pub name: String,
+    /// Weight of the branch in the plan's cost (1 for a single-branch plan).
+    pub weight: f64,
+    /// Positions `s_0..s_{n-1}`, m.
+    pub s: Vec<f64>,
+    /// Speeds `v_0..v_{n-2}`, m/s.
+    pub v: Vec<f64>,
+    /// Accelerations `a_0..a_{n-3}`, m/s².
+    pub a: Vec<f64>,
+    /// Jerks `j_0..j_{n-4}`, m/s³.
+    pub j: Vec<f64>,
+}
+
+/// What the planner answers: the plan, which policy produced it and why a fallback happened.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanResult {
+    /// The policy that produced the branches (Z after a fallback).
+    pub policy: Policy,
+    /// Why the requested policy fell back to plan Z, if it did.
+    pub fallback: Option<String>,
+    /// The solver outcome: "solved", or the reason the plan is a fallback.
+    pub status: String,
+    /// Interior-point iterations, summed over the solves of this plan.
+    pub iterations: u32,
+    /// Plan C's normalized weights (absent for single-branch plans).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weights: Option<Weights>,
+    /// The normalized total cost over the returned sequences (risk term included).
+    pub cost: f64,
+    /// The branches: one for A, B and Z, two ("A", "B") for C.
+    pub branches: Vec<Branch>,
+    /// Wall-clock time of the solve, µs (not deterministic; never part of a result file).
+    pub solve_time_us: u64,
+}

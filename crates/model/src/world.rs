@@ -1,0 +1,265 @@
+//! The simulated world's settings and states: ego vehicle, controller, sensor, tracker, and
+//! the scripted motion of real objects and phantom sources.
+//!
+//! Objects are scripted in the path coordinates of the ego's reference path: arc length `s`
+//! (m, along the path) and lateral offset `d` (m, positive to the left). The simulator maps
+//! them to the plane.
+
+use serde::{Deserialize, Serialize};
+
+use crate::params::DetectorRates;
+
+/// The ego vehicle's kinematic single-track model and actuator limits.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VehicleParams {
+    /// Wheelbase `l_wb`, m.
+    pub wheelbase_m: f64,
+    /// Body length, m.
+    pub length_m: f64,
+    /// Body width, m.
+    pub width_m: f64,
+    /// Distance from the rear axle (the reference point of the model) to the front bumper, m.
+    pub rear_axle_to_front_m: f64,
+    /// Time constant of the first-order lag from commanded to actual acceleration, s.
+    pub accel_lag_s: f64,
+    /// Lowest actual acceleration, m/s².
+    pub accel_min_mps2: f64,
+    /// Highest actual acceleration, m/s².
+    pub accel_max_mps2: f64,
+    /// Largest steering angle magnitude, rad.
+    pub steer_max_rad: f64,
+    /// Largest steering rate magnitude, rad/s.
+    pub steer_rate_max_radps: f64,
+}
+
+impl Default for VehicleParams {
+    fn default() -> Self {
+        Self {
+            wheelbase_m: 2.7,
+            length_m: 4.5,
+            width_m: 1.8,
+            rear_axle_to_front_m: 3.6,
+            accel_lag_s: 0.2,
+            accel_min_mps2: -9.0,
+            accel_max_mps2: 3.0,
+            steer_max_rad: 0.6,
+            steer_rate_max_radps: 0.4,
+        }
+    }
+}
+
+/// Gains of the trajectory-following controller.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControllerParams {
+    /// Feedback gain on the speed error, 1/s.
+    pub k_speed: f64,
+    /// Feedback gain on the position error, 1/s².
+    pub k_position: f64,
+    /// Smallest pure-pursuit look-ahead distance, m.
+    pub lookahead_min_m: f64,
+    /// Look-ahead time; the look-ahead distance is `max(min, v · time)`, s.
+    pub lookahead_time_s: f64,
+}
+
+impl Default for ControllerParams {
+    fn default() -> Self {
+        Self { k_speed: 1.5, k_position: 0.8, lookahead_min_m: 5.0, lookahead_time_s: 0.8 }
+    }
+}
+
+/// The phantom-injecting detector.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SensorSettings {
+    /// Sensor cycle, s.
+    pub cycle_s: f64,
+    /// Detection range from the ego's front bumper, m.
+    pub range_m: f64,
+    /// Half opening angle of the field of view, degrees.
+    pub half_angle_deg: f64,
+    /// True detection rates per cycle and source.
+    pub rates: DetectorRates,
+    /// Mean number of one-cycle clutter detections per cycle (Poisson).
+    pub clutter_mean: f64,
+    /// Standard deviation of the position noise per axis, m.
+    pub pos_noise_m: f64,
+    /// Standard deviation of the velocity noise per axis, m/s.
+    pub vel_noise_mps: f64,
+}
+
+impl Default for SensorSettings {
+    fn default() -> Self {
+        Self {
+            cycle_s: 0.1,
+            range_m: 80.0,
+            half_angle_deg: 60.0,
+            rates: DetectorRates::default(),
+            clutter_mean: 0.0,
+            pos_noise_m: 0.3,
+            vel_noise_mps: 0.5,
+        }
+    }
+}
+
+/// The tracker and its existence filter.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrackerSettings {
+    /// Survival probability per cycle in the existence prediction.
+    pub p_survive: f64,
+    /// Birth prior of a new track's existence, before its first detection.
+    pub birth_prior: f64,
+    /// Existence below which a track is deleted.
+    pub p_delete: f64,
+    /// Mahalanobis gate (chi-square, 2 dof; 9.21 is 99 %).
+    pub gate_chi2: f64,
+    /// The rates the existence filter assumes; `None` means the sensor's true rates.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub assumed_rates: Option<DetectorRates>,
+    /// Standard deviation of the white-acceleration process noise per axis, m/s².
+    pub accel_noise_mps2: f64,
+    /// Standard deviation of a track's along-path speed used in prediction growth, m/s.
+    pub speed_std_mps: f64,
+}
+
+impl Default for TrackerSettings {
+    fn default() -> Self {
+        Self {
+            p_survive: 0.99,
+            birth_prior: 0.5,
+            p_delete: 0.02,
+            gate_chi2: 9.21,
+            assumed_rates: None,
+            accel_noise_mps2: 1.0,
+            speed_std_mps: 0.5,
+        }
+    }
+}
+
+/// An object's along-path speed over time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum SpeedProfile {
+    /// Standing still.
+    Stopped,
+    /// Constant speed, m/s.
+    Constant {
+        /// Speed, m/s.
+        speed_mps: f64,
+    },
+    /// Constant speed until `at_s`, then braking at `decel_mps2` to standstill.
+    Brake {
+        /// Initial speed, m/s.
+        speed_mps: f64,
+        /// Time the braking starts, s.
+        at_s: f64,
+        /// Deceleration, m/s² (positive).
+        decel_mps2: f64,
+    },
+}
+
+/// An object's lateral offset over time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum LateralMotion {
+    /// Keeps its lateral offset.
+    Keep,
+    /// Moves from its initial offset to `to_d_m` between `at_s` and `at_s + duration_s`
+    /// (a lane change, or a pedestrian crossing the road), with a smooth (cosine) profile.
+    Change {
+        /// Start time, s.
+        at_s: f64,
+        /// Duration, s (> 0).
+        duration_s: f64,
+        /// Final lateral offset, m.
+        to_d_m: f64,
+    },
+}
+
+/// A real object with scripted motion in the ego path's coordinates.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectScript {
+    /// Object id (ground truth; never seen by the tracker).
+    pub id: u32,
+    /// Initial arc length of the object's centre along the ego path, m.
+    pub s_m: f64,
+    /// Initial lateral offset of its centre, m (positive left).
+    pub d_m: f64,
+    /// Body length, m.
+    pub length_m: f64,
+    /// Body width, m.
+    pub width_m: f64,
+    /// Along-path speed profile.
+    pub speed: SpeedProfile,
+    /// Lateral motion.
+    pub lateral: LateralMotion,
+}
+
+/// A scripted place and time window where a ghost appears (a reflection, a shadow).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhantomSource {
+    /// Source id.
+    pub id: u32,
+    /// Arc length of the ghost's centre along the ego path, m.
+    pub s_m: f64,
+    /// Lateral offset of its centre, m.
+    pub d_m: f64,
+    /// Apparent body length, m.
+    pub length_m: f64,
+    /// Apparent body width, m.
+    pub width_m: f64,
+    /// Apparent along-path speed, m/s.
+    pub speed_mps: f64,
+    /// Time the source becomes active, s.
+    pub start_s: f64,
+    /// How long it stays active, s.
+    pub duration_s: f64,
+}
+
+/// The ego's state in the plane (rear-axle reference point).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct EgoState {
+    /// Rear-axle x, m.
+    pub x: f64,
+    /// Rear-axle y, m.
+    pub y: f64,
+    /// Heading, rad.
+    pub yaw: f64,
+    /// Speed, m/s (never negative).
+    pub v: f64,
+    /// Actual longitudinal acceleration, m/s².
+    pub a: f64,
+    /// Steering angle, rad.
+    pub steer: f64,
+}
+
+/// A rectangle in the plane: centre, heading and size.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct OrientedBox {
+    /// Centre x, m.
+    pub x: f64,
+    /// Centre y, m.
+    pub y: f64,
+    /// Heading of the length axis, rad.
+    pub yaw: f64,
+    /// Extent along the heading, m.
+    pub length: f64,
+    /// Extent across the heading, m.
+    pub width: f64,
+}
+
+/// The ego reference path as the perception side sees it: a projection of plane points to
+/// path coordinates. The simulator's reference path implements it; the tracker's prediction
+/// uses it without depending on the simulator.
+pub trait PathFrame {
+    /// Projects the point (x, y), m, to (arc length s, lateral offset d positive left), m.
+    fn to_path(&self, x: f64, y: f64) -> (f64, f64);
+    /// Heading of the path's tangent at arc length `s`, rad.
+    fn heading_at(&self, s: f64) -> f64;
+    /// The point at arc length `s` and lateral offset `d`, m.
+    fn to_plane(&self, s: f64, d: f64) -> (f64, f64);
+}

@@ -1,0 +1,1 @@
+//! Scenario files of phantasis: the TOML format, its validation and its randomized draws.
