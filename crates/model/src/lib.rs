@@ -23,5 +23,5 @@ pub use plan::{Branch, ObjectPrediction, PlanRequest, PlanResult, Weights};
 pub use time::Micros;
 pub use world::{
     ControllerParams, EgoState, LateralMotion, ObjectScript, OrientedBox, PhantomSource,
-    PathFrame, SensorSettings, SpeedProfile, TrackerSettings, VehicleParams,
+    PathFrame, PathSpec, SensorSettings, SpeedProfile, TrackerSettings, VehicleParams,
 };

@@ -196,6 +196,10 @@ pub struct ObjectScript {
     pub speed: SpeedProfile,
     /// Lateral motion.
     pub lateral: LateralMotion,
+    /// Time from which the object is in the world (before it, it is neither physical nor
+    /// detectable: it pulls out of a driveway, steps out from behind a parked van), s.
+    #[serde(default)]
+    pub appear_s: f64,
 }
 
 /// A scripted place and time window where a ghost appears (a reflection, a shadow).
@@ -262,4 +266,27 @@ pub trait PathFrame {
     fn heading_at(&self, s: f64) -> f64;
     /// The point at arc length `s` and lateral offset `d`, m.
     fn to_plane(&self, s: f64, d: f64) -> (f64, f64);
+}
+
+/// The ego's reference path: where it starts (origin, heading +x) and how it bends.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum PathSpec {
+    /// A straight road from the origin along +x.
+    Straight {
+        /// Length, m.
+        length_m: f64,
+    },
+    /// A constant-curvature arc from the origin, initially heading +x.
+    Arc {
+        /// Signed curvature, 1/m (positive turns left).
+        curvature_1pm: f64,
+        /// Arc length, m.
+        length_m: f64,
+    },
+    /// A polyline through the given (x, y) points, m.
+    Polyline {
+        /// At least two distinct points, m.
+        points: Vec<[f64; 2]>,
+    },
 }
