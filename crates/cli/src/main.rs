@@ -23,6 +23,12 @@ struct Cli {
 enum Command {
     /// Check scenario files; exit 0 when all are valid, else 2 with one message per problem.
     Validate(cmd::validate::Args),
+    /// Drive a scenario at the desired speed with no planner; print where the ego ended.
+    Sim(cmd::sim::Args),
+    /// Drive a scenario with no planner; print every track per sensor cycle.
+    Sense(cmd::sense::Args),
+    /// Run one closed-loop episode with a planner policy; print its metrics.
+    Run(cmd::run::Args),
     /// Answer one plan request (planner.md's JSON) and print the plan as JSON.
     Plan(cmd::plan::Args),
 }
@@ -32,6 +38,9 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Validate(args) => cmd::validate::run(&args),
         Command::Plan(args) => cmd::plan::run(&args),
+        Command::Sim(args) => cmd::sim::run(&args),
+        Command::Run(args) => cmd::run::run(&args),
+        Command::Sense(args) => cmd::sense::run(&args),
     };
     match result {
         Ok(code) => code,

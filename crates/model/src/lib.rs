@@ -14,14 +14,17 @@
 //! floating-point accumulation.
 
 pub mod params;
+pub mod perception;
 pub mod plan;
+pub mod prob;
 pub mod time;
 pub mod world;
 
 pub use params::{DetectorRates, PlannerParams, Policy, RatesError, Weighting};
+pub use perception::{Detection, Origin, SensorPose, Track, TruthObject};
 pub use plan::{Branch, ObjectPrediction, PlanRequest, PlanResult, Weights};
 pub use time::Micros;
 pub use world::{
-    ControllerParams, EgoState, LateralMotion, ObjectScript, OrientedBox, PhantomSource,
-    PathFrame, PathSpec, SensorSettings, SpeedProfile, TrackerSettings, VehicleParams,
+    ControllerParams, EgoState, LateralMotion, ObjectScript, OrientedBox, PathFrame, PathSpec,
+    PhantomSource, SensorSettings, SpeedProfile, TrackerSettings, VehicleParams,
 };

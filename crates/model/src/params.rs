@@ -160,7 +160,12 @@ pub struct DetectorRates {
 
 impl Default for DetectorRates {
     fn default() -> Self {
-        Self { tp: 0.9, fp: 0.6, tn: None, fn_: None }
+        Self {
+            tp: 0.9,
+            fp: 0.6,
+            tn: None,
+            fn_: None,
+        }
     }
 }
 
@@ -182,7 +187,12 @@ impl DetectorRates {
 
     /// Rates from tp and fp alone.
     pub fn new(tp: f64, fp: f64) -> Self {
-        Self { tp, fp, tn: None, fn_: None }
+        Self {
+            tp,
+            fp,
+            tn: None,
+            fn_: None,
+        }
     }
 
     /// True-negative rate: `tn` when given, else `1 - fp`.
@@ -197,11 +207,20 @@ impl DetectorRates {
 
     /// Checks that every rate is a finite probability and the given pairs sum to one.
     pub fn validate(&self) -> Result<(), RatesError> {
-        let fields = [("tp", Some(self.tp)), ("fp", Some(self.fp)), ("tn", self.tn), ("fn", self.fn_)];
+        let fields = [
+            ("tp", Some(self.tp)),
+            ("fp", Some(self.fp)),
+            ("tn", self.tn),
+            ("fn", self.fn_),
+        ];
         for (field, value) in fields {
             if let Some(value) = value {
                 if !value.is_finite() || !(0.0..=1.0).contains(&value) {
-                    return Err(RatesError { field, value, reason: "is outside [0, 1]".into() });
+                    return Err(RatesError {
+                        field,
+                        value,
+                        reason: "is outside [0, 1]".into(),
+                    });
                 }
             }
         }
@@ -241,7 +260,10 @@ mod tests {
         r.tn = None;
         r.fn_ = Some(0.2);
         assert_eq!(r.validate().unwrap_err().field, "fn");
-        assert_eq!(DetectorRates::new(1.3, 0.1).validate().unwrap_err().field, "tp");
+        assert_eq!(
+            DetectorRates::new(1.3, 0.1).validate().unwrap_err().field,
+            "tp"
+        );
         assert!((DetectorRates::new(0.9, 0.25).p_tn() - 0.75).abs() < 1e-15);
     }
 

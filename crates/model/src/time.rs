@@ -31,7 +31,12 @@ mod tests {
 
     #[test]
     fn round_trips_common_steps() {
-        for (s, us) in [(0.01, 10_000), (0.1, 100_000), (0.2, 200_000), (12.0, 12_000_000)] {
+        for (s, us) in [
+            (0.01, 10_000),
+            (0.1, 100_000),
+            (0.2, 200_000),
+            (12.0, 12_000_000),
+        ] {
             assert_eq!(secs_to_micros(s), us);
             assert!((micros_to_secs(us) - s).abs() < 1e-15);
             assert!(is_whole_micros(s));

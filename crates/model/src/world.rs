@@ -65,7 +65,12 @@ pub struct ControllerParams {
 
 impl Default for ControllerParams {
     fn default() -> Self {
-        Self { k_speed: 1.5, k_position: 0.8, lookahead_min_m: 5.0, lookahead_time_s: 0.8 }
+        Self {
+            k_speed: 1.5,
+            k_position: 0.8,
+            lookahead_min_m: 5.0,
+            lookahead_time_s: 0.8,
+        }
     }
 }
 

@@ -1,8 +1,29 @@
 //! Orchestration: one closed-loop episode, its metrics, the Monte Carlo on rayon, sweeps and
 //! the regression gate. The only crate that knows all others.
+//!
+//! Key design decision: the episode is one short, visible loop ([`episode::episode`]) that
+//! folds pure steps (`sim::step`, `planner::plan`, the tracker's update) over integer time and
+//! yields records ([`frame`]); metrics ([`metrics`]) and logs are functions of those records
+//! and never feed back into the loop. Randomness is explicit ([`seeds`]): a run's seed comes
+//! from (base seed, scenario name, run index), and the world's and the sensor's draws come
+//! from separate streams, so plans are compared on common random numbers.
 
+pub mod episode;
+pub mod error;
+pub mod frame;
+pub mod metrics;
+pub mod seeds;
+
+pub use episode::{episode, Driver};
+pub use error::RunError;
 pub use phantasis_model as model;
 pub use phantasis_planner as planner;
 pub use phantasis_scenario as scenario;
 pub use phantasis_sensor as sensor;
 pub use phantasis_sim as sim;
+
+/// The concrete world of run `seed` of `scenario`: its `[random]` table drawn from the
+/// run's world stream.
+pub fn draw_instance(scenario: &scenario::Scenario, seed: u64) -> scenario::Instance {
+    scenario.draw(&mut seeds::rng(seed, seeds::Stream::World, 0))
+}

@@ -1,2 +1,58 @@
 //! The perception side: the phantom-injecting detector, the existence filter and tracker,
 //! and the prediction of tracks into the planner's object list.
+//!
+//! ```text
+//! truths (sim) ──> Detector::observe ──> detections ──> Tracker::update ──> tracks
+//!                      (tp, fp, clutter, noise)         (gate, GNN, Kalman, existence)
+//!                                                              │
+//!                                        predict_objects ──> Vec<ObjectPrediction> (planner)
+//! ```
+//!
+//! The crate knows nothing of the simulator: the caller hands the detector the sensor's
+//! pose (at the ego's front bumper, along its heading) and a list of [`TruthObject`]s (real
+//! objects currently in the world and phantom sources currently active), and hands the
+//! prediction a [`PathFrame`](phantasis_model::PathFrame) for the ego's reference path.
+//!
+//! # Key design decision: the origin rides along, it is never read
+//!
+//! Every [`Detection`] carries its hidden [`Origin`] — which real object, which phantom
+//! source, or clutter — because the metrics need to know what the sensor really saw. That
+//! knowledge would make the problem trivial, so nothing downstream of the detector decides
+//! with it: gating, association, the Kalman filter and the existence filter read only the
+//! measured numbers, and the prediction for the planner reads only the tracks' estimates. A
+//! [`Track`] copies the origin of the detection that created or last updated it, as ground
+//! truth for teaching displays (a log viewer can colour a ghost track red); a test feeds the
+//! tracker the same detections with shuffled origins and checks that every estimate is
+//! unchanged.
+//!
+//! # Assumed versus true rates
+//!
+//! The detector draws with the *true* rates of
+//! [`SensorSettings::rates`](phantasis_model::SensorSettings); the existence filter updates
+//! with the *assumed* rates of
+//! [`TrackerSettings::assumed_rates`](phantasis_model::TrackerSettings), which default to the
+//! true ones. Keeping them apart lets a scenario study model mismatch: a tracker that
+//! believes ghosts are rarer than they are confirms them too early. With matched rates the
+//! existence probability is calibrated by construction; the tests check the filter against
+//! its closed form in odds, `o_k = o_0 · (tp/fp)^hits · ((1-tp)/(1-fp))^misses` when
+//! `p_survive = 1`.
+//!
+//! # Reproducibility
+//!
+//! All randomness comes from the RNG passed to [`Detector::observe`], drawn in a fixed,
+//! documented order (see [`detector`]); the tracker and the prediction are deterministic,
+//! with association ties broken by track id and detection order.
+
+pub mod detector;
+pub mod error;
+pub mod existence;
+pub mod kalman;
+pub mod predict;
+pub mod tracker;
+
+pub use detector::Detector;
+pub use error::SensorError;
+pub use existence::ExistenceModel;
+pub use phantasis_model::{Detection, Origin, SensorPose, Track, TruthObject};
+pub use predict::predict_objects;
+pub use tracker::Tracker;

@@ -1,4 +1,8 @@
 //! One module per subcommand: an `Args` struct for clap and a `run` returning the exit code.
 
+mod load;
 pub mod plan;
+pub mod run;
+pub mod sense;
+pub mod sim;
 pub mod validate;

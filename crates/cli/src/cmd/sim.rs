@@ -1,0 +1,63 @@
+//! `phantasis sim FILE [--seed N]`: the ego drives its path at its desired speed with no
+//! planner; prints where it ended, its speed, and whether and when it hit a real object.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use phantasis_runner::model::time::micros_to_secs;
+use phantasis_runner::planner::Workspace;
+use phantasis_runner::{draw_instance, episode, Driver};
+
+/// Arguments of `phantasis sim`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The scenario file.
+    pub file: PathBuf,
+    /// Seed of the run (its `[random]` draws and the sensor's).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+}
+
+/// Runs the command.
+pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
+    let scenario = super::load::scenario(&args.file)?;
+    let instance = draw_instance(&scenario, args.seed);
+    let record = episode(
+        &instance,
+        Driver::Free,
+        args.seed,
+        &mut Workspace::default(),
+    )?;
+    let last = record
+        .frames
+        .last()
+        .ok_or_else(|| anyhow::anyhow!("the episode recorded no frame"))?;
+    println!(
+        "scenario   {} (seed {}, suspect {})",
+        instance.name,
+        args.seed,
+        if instance.suspect.real {
+            "real"
+        } else {
+            "phantom"
+        }
+    );
+    println!(
+        "ended at   t = {:.2} s, s = {:.2} m, x = {:.2} m, y = {:.2} m",
+        micros_to_secs(last.t_us),
+        last.ego_front_s,
+        last.ego.x,
+        last.ego.y
+    );
+    println!("speed      {:.2} m/s", last.ego.v);
+    match &record.collision {
+        Some(c) => println!(
+            "collision  yes: object {} at t = {:.2} s, relative speed {:.2} m/s",
+            c.object_id,
+            micros_to_secs(c.t_us),
+            c.relative_speed_mps
+        ),
+        None => println!("collision  no"),
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,245 @@
+//! The hard constraints of `planner.md` as rows `lin(x) <= upper` and second-order cones.
+//!
+//! - speed `0 <= v_i <= v_max`, `i = 0..n-2`; acceleration `a_min <= a_i <= a_max`,
+//!   `i = 0..n-3` (only rows with a free point);
+//! - gap `s_i + time_gap · v_i <= lo_i - d0` at a branch's free indices where the object is
+//!   present (`v_{n-2}` at the last index);
+//! - Plan Z, `i = P..2P-1`: with `y_i = lo_i + stop_i - d0 - s_i - t_react · v_i`,
+//!   `‖(√2 · v_i, y_i - b_safe)‖₂ <= y_i + b_safe`, i.e. `v_i² <= 2 · b_safe · y_i`,
+//!   where `stop_i = max(u_i, 0)² / (2 · b_obj)`;
+//! - the trust region `|x_c - x̄_c| <= Δ` of the sequential convex loop.
+//!
+//! The same rows check a returned solution: a row violated by more than 1e-6 relative to
+//! the magnitude of its terms makes the plan fall back to Z.
+
+use phantasis_model::{ObjectPrediction, PlannerParams};
+
+use crate::grid::{Frame, Layout, Lin};
+
+/// Relative tolerance of the solution check.
+pub(crate) const CHECK_TOL: f64 = 1e-6;
+
+/// What a row or cone expresses, for fallback reasons.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Kind {
+    /// `v_i <= v_max`.
+    SpeedMax,
+    /// `v_i >= 0`.
+    SpeedMin,
+    /// `a_i <= a_max`.
+    AccelMax,
+    /// `a_i >= a_min`.
+    AccelMin,
+    /// The gap to an object (its id).
+    Gap(u64),
+    /// The Plan-Z stopping point behind an object (its id).
+    PlanZ(u64),
+    /// The trust region of the risk loop.
+    Trust,
+}
+
+/// A linear row `lin(x) <= upper`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Row {
+    /// The constrained function.
+    pub lin: Lin,
+    /// Its upper bound.
+    pub upper: f64,
+    /// What it expresses.
+    pub kind: Kind,
+    /// Branch and support index it belongs to.
+    pub at: (usize, usize),
+}
+
+/// A second-order cone `t >= ‖(u1, u2)‖₂`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Cone {
+    /// The cone's components `(t, u1, u2)`.
+    pub parts: [Lin; 3],
+    /// What it expresses.
+    pub kind: Kind,
+    /// Support index it belongs to.
+    pub index: usize,
+}
+
+/// Every row and cone of one problem.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Constraints {
+    /// Linear rows, in emission order.
+    pub rows: Vec<Row>,
+    /// Cones, in emission order.
+    pub cones: Vec<Cone>,
+}
+
+/// The lower bound `lo_i = mean_i - k · std_i` of an object relative to the origin, m.
+pub(crate) fn lower_bound(
+    object: &ObjectPrediction,
+    i: usize,
+    params: &PlannerParams,
+    frame: &Frame,
+) -> f64 {
+    object.mean[i] - params.truncation_k * object.std[i] - frame.origin
+}
+
+impl Constraints {
+    /// Empties both lists, keeping their memory.
+    pub fn clear(&mut self) {
+        self.rows.clear();
+        self.cones.clear();
+    }
+
+    fn push(&mut self, lin: Lin, upper: f64, kind: Kind, at: (usize, usize), first_col: usize) {
+        if lin.len > 0 && lin.touches_from(first_col) {
+            self.rows.push(Row {
+                lin,
+                upper,
+                kind,
+                at,
+            });
+        }
+    }
+
+    /// Speed and acceleration rows of one branch. Rows whose columns all lie below
+    /// `first_col` are left out (plan C's branch B shares them with branch A).
+    pub fn kinematic(
+        &mut self,
+        layout: Layout,
+        frame: &Frame,
+        branch: usize,
+        params: &PlannerParams,
+        first_col: usize,
+    ) {
+        let ts = params.ts;
+        let (k1, k2) = (1.0 / ts, 1.0 / (ts * ts));
+        for i in layout.pin..=layout.n - 2 {
+            let v = Lin::new(layout, frame, branch, &[(i + 1, k1), (i, -k1)]);
+            self.push(v, params.v_max, Kind::SpeedMax, (branch, i), first_col);
+            let neg = Lin::new(layout, frame, branch, &[(i + 1, -k1), (i, k1)]);
+            self.push(neg, 0.0, Kind::SpeedMin, (branch, i), first_col);
+        }
+        for i in layout.pin - 1..=layout.n - 3 {
+            let a = Lin::new(
+                layout,
+                frame,
+                branch,
+                &[(i + 2, k2), (i + 1, -2.0 * k2), (i, k2)],
+            );
+            self.push(a, params.a_max, Kind::AccelMax, (branch, i), first_col);
+            let neg = Lin::new(
+                layout,
+                frame,
+                branch,
+                &[(i + 2, -k2), (i + 1, 2.0 * k2), (i, -k2)],
+            );
+            self.push(neg, -params.a_min, Kind::AccelMin, (branch, i), first_col);
+        }
+    }
+
+    /// Gap rows of one branch to one object, at free indices `i >= from` where it is present.
+    pub fn gap(
+        &mut self,
+        layout: Layout,
+        frame: &Frame,
+        branch: usize,
+        params: &PlannerParams,
+        object: &ObjectPrediction,
+        from: usize,
+    ) {
+        let g = params.time_gap / params.ts;
+        for i in from.max(layout.pin + 1)..layout.n {
+            if !object.is_present(i) {
+                continue;
+            }
+            let terms = if i + 1 < layout.n {
+                [(i, 1.0 - g), (i + 1, g)]
+            } else {
+                [(i, 1.0 + g), (i - 1, -g)]
+            };
+            let lin = Lin::new(layout, frame, branch, &terms);
+            let upper = lower_bound(object, i, params, frame) - params.d0;
+            self.push(lin, upper, Kind::Gap(object.id), (branch, i), 0);
+        }
+    }
+
+    /// Plan-Z cones to one object at `i = P..2P-1` where it is present.
+    pub fn plan_z(
+        &mut self,
+        layout: Layout,
+        frame: &Frame,
+        params: &PlannerParams,
+        object: &ObjectPrediction,
+    ) {
+        let (ts, b) = (params.ts, params.b_safe);
+        let r = params.t_react / ts;
+        for i in layout.pin..2 * layout.pin {
+            if !object.is_present(i) {
+                continue;
+            }
+            let u = object.speed[i].max(0.0);
+            let bound =
+                lower_bound(object, i, params, frame) + u * u / (2.0 * params.b_obj) - params.d0;
+            // y = bound - s_i - t_react (s_{i+1} - s_i)/ts
+            let y = Lin::new(layout, frame, 0, &[(i, r - 1.0), (i + 1, -r)]).plus(bound);
+            let v = Lin::new(
+                layout,
+                frame,
+                0,
+                &[
+                    (i + 1, std::f64::consts::SQRT_2 / ts),
+                    (i, -std::f64::consts::SQRT_2 / ts),
+                ],
+            );
+            self.cones.push(Cone {
+                parts: [y.plus(b), v, y.plus(-b)],
+                kind: Kind::PlanZ(object.id),
+                index: i,
+            });
+        }
+    }
+
+    /// Trust-region rows `x_c - x̄_c <= Δ` and `x̄_c - x_c <= Δ` for every variable.
+    pub fn trust(&mut self, center: &[f64], delta: f64) {
+        for (c, &xc) in center.iter().enumerate() {
+            self.rows.push(Row {
+                lin: Lin::variable(c, 1.0),
+                upper: delta + xc,
+                kind: Kind::Trust,
+                at: (0, c),
+            });
+            self.rows.push(Row {
+                lin: Lin::variable(c, -1.0),
+                upper: delta - xc,
+                kind: Kind::Trust,
+                at: (0, c),
+            });
+        }
+    }
+
+    /// The first row or cone violated at x by more than [`CHECK_TOL`] relative to the
+    /// magnitude of its terms, described in words.
+    pub fn violation(&self, x: &[f64], names: &[&str]) -> Option<String> {
+        for row in &self.rows {
+            let excess = row.lin.eval(x) - row.upper;
+            let scale = 1.0 + row.lin.magnitude(x) + row.upper.abs();
+            if !(excess <= CHECK_TOL * scale) {
+                let (branch, i) = row.at;
+                return Some(format!(
+                    "solution violates {:?} at index {i} of branch {} by {excess:.3e}",
+                    row.kind, names[branch]
+                ));
+            }
+        }
+        for cone in &self.cones {
+            let [t, u1, u2] = cone.parts.map(|p| p.eval(x));
+            let excess = u1.hypot(u2) - t;
+            let scale = 1.0 + t.abs() + u1.hypot(u2);
+            if !(excess <= CHECK_TOL * scale) {
+                return Some(format!(
+                    "solution violates {:?} at index {} by {excess:.3e}",
+                    cone.kind, cone.index
+                ));
+            }
+        }
+        None
+    }
+}

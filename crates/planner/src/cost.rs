@@ -1,0 +1,244 @@
+//! The branch cost, paper eq. (1), and its quadratic form for clarabel.
+//!
+//! ```text
+//! J(s) = Σ_{i=0}^{n-4} [ w_v (v_i - v_ref)² + w_a a_i² + w_j j_i² ]
+//! ```
+//!
+//! Each residual `r = g·x + e` is affine in the variables (see `grid`), so a weighted sum
+//! `Σ w r²` is `½ xᵀ P x + qᵀ x + const` with `P = 2 Σ w g gᵀ` and `q = 2 Σ w e g`.
+//! The sparsity of P only depends on the layout: a residual spans four consecutive points,
+//! so P has the entries of every pair of points at most three apart within a branch.
+
+use phantasis_model::PlannerParams;
+
+use crate::grid::{Frame, Layout, Lin};
+
+/// The branch cost `J(s)` of paper eq. (1) over a full sequence `s_0..s_{n-1}` (m), in the
+/// units of the weights (dimensionless with the defaults' units).
+pub fn branch_cost(s: &[f64], params: &PlannerParams) -> f64 {
+    let ts = params.ts;
+    let n = s.len();
+    (0..n.saturating_sub(3))
+        .map(|i| {
+            let v = (s[i + 1] - s[i]) / ts;
+            let a = (s[i + 2] - 2.0 * s[i + 1] + s[i]) / (ts * ts);
+            let j = (s[i + 3] - 3.0 * s[i + 2] + 3.0 * s[i + 1] - s[i]) / (ts * ts * ts);
+            params.w_v * (v - params.v_ref).powi(2) + params.w_a * a * a + params.w_j * j * j
+        })
+        .sum()
+}
+
+/// One weighted squared residual `weight · lin(x)²` of the objective.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Residual {
+    /// Its weight (the cost weight times the branch weight).
+    pub weight: f64,
+    /// The residual, affine in the variables.
+    pub lin: Lin,
+}
+
+/// Appends the residuals of one branch's cost, scaled by `branch_weight`; residuals of
+/// pinned points only (constants) are left out.
+pub(crate) fn residuals(
+    layout: Layout,
+    frame: &Frame,
+    branch: usize,
+    params: &PlannerParams,
+    branch_weight: f64,
+    out: &mut Vec<Residual>,
+) {
+    let ts = params.ts;
+    let (k1, k2, k3) = (1.0 / ts, 1.0 / (ts * ts), 1.0 / (ts * ts * ts));
+    for i in 0..=layout.n - 4 {
+        let stencils: [(f64, Lin); 3] = [
+            (
+                params.w_v,
+                Lin::new(layout, frame, branch, &[(i + 1, k1), (i, -k1)]).plus(-params.v_ref),
+            ),
+            (
+                params.w_a,
+                Lin::new(
+                    layout,
+                    frame,
+                    branch,
+                    &[(i + 2, k2), (i + 1, -2.0 * k2), (i, k2)],
+                ),
+            ),
+            (
+                params.w_j,
+                Lin::new(
+                    layout,
+                    frame,
+                    branch,
+                    &[(i + 3, k3), (i + 2, -3.0 * k3), (i + 1, 3.0 * k3), (i, -k3)],
+                ),
+            ),
+        ];
+        for (w, lin) in stencils {
+            if lin.len > 0 {
+                out.push(Residual {
+                    weight: w * branch_weight,
+                    lin,
+                });
+            }
+        }
+    }
+}
+
+/// `Σ weight · lin(x)²`.
+pub(crate) fn objective(residuals: &[Residual], x: &[f64]) -> f64 {
+    residuals
+        .iter()
+        .map(|r| r.weight * r.lin.eval(x).powi(2))
+        .sum()
+}
+
+/// The upper-triangular CSC sparsity of P for a layout.
+#[derive(Debug, Clone)]
+pub(crate) struct Pattern {
+    /// The layout it belongs to.
+    pub layout: Layout,
+    /// CSC column pointers.
+    pub colptr: Vec<usize>,
+    /// CSC row indices, sorted within each column.
+    pub rowval: Vec<usize>,
+}
+
+impl Pattern {
+    /// Every pair of free points at most three apart in some branch (rows <= columns).
+    pub fn new(layout: Layout) -> Self {
+        let nvar = layout.nvar();
+        let mut rows_of: Vec<Vec<usize>> = vec![Vec::new(); nvar];
+        for branch in 0..layout.branches {
+            for i in layout.pin + 1..layout.n {
+                for j in i..(i + 4).min(layout.n) {
+                    if let (Some(ci), Some(cj)) = (layout.col(branch, i), layout.col(branch, j)) {
+                        let (r, c) = (ci.min(cj), ci.max(cj));
+                        rows_of[c].push(r);
+                    }
+                }
+            }
+        }
+        let mut colptr = Vec::with_capacity(nvar + 1);
+        let mut rowval = Vec::new();
+        colptr.push(0);
+        for rows in &mut rows_of {
+            rows.sort_unstable();
+            rows.dedup();
+            rowval.extend_from_slice(rows);
+            colptr.push(rowval.len());
+        }
+        Self {
+            layout,
+            colptr,
+            rowval,
+        }
+    }
+
+    /// The position of entry (row, col), row <= col, in `nzval`.
+    pub fn index(&self, row: usize, col: usize) -> usize {
+        let (start, end) = (self.colptr[col], self.colptr[col + 1]);
+        match self.rowval[start..end].binary_search(&row) {
+            Ok(k) => start + k,
+            Err(_) => unreachable!("P entry ({row}, {col}) outside its layout's pattern"),
+        }
+    }
+
+    /// Number of stored entries.
+    pub fn nnz(&self) -> usize {
+        self.rowval.len()
+    }
+}
+
+/// Fills `nzval` and `q` (resized) with `P = 2 Σ w g gᵀ` (upper triangle) and `q = 2 Σ w e g`.
+pub(crate) fn assemble(
+    pattern: &Pattern,
+    residuals: &[Residual],
+    nzval: &mut Vec<f64>,
+    q: &mut Vec<f64>,
+) {
+    nzval.clear();
+    nzval.resize(pattern.nnz(), 0.0);
+    q.clear();
+    q.resize(pattern.layout.nvar(), 0.0);
+    for r in residuals {
+        let lin = &r.lin;
+        for a in 0..lin.len {
+            let (ca, ga) = (lin.cols[a], lin.coefs[a]);
+            q[ca] += 2.0 * r.weight * lin.constant * ga;
+            for b in a..lin.len {
+                let (cb, gb) = (lin.cols[b], lin.coefs[b]);
+                nzval[pattern.index(ca.min(cb), ca.max(cb))] += 2.0 * r.weight * ga * gb;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn branch_cost_of_constant_speed_at_v_ref_is_zero_and_scales_quadratically() {
+        let params = PlannerParams::default();
+        let s: Vec<f64> = (0..params.n)
+            .map(|i| 5.0 + params.v_ref * i as f64 * params.ts)
+            .collect();
+        assert!(branch_cost(&s, &params).abs() < 1e-12);
+        // At speed v_ref + 1 every one of the n - 3 speed residuals is 1.
+        let s: Vec<f64> = (0..params.n)
+            .map(|i| (params.v_ref + 1.0) * i as f64 * params.ts)
+            .collect();
+        let expect = params.w_v * (params.n - 3) as f64;
+        assert!((branch_cost(&s, &params) - expect).abs() < 1e-9);
+    }
+
+    #[test]
+    fn quadratic_form_reproduces_the_objective() {
+        let params = PlannerParams {
+            n: 9,
+            pin: 2,
+            ..PlannerParams::default()
+        };
+        let layout = Layout {
+            n: 9,
+            pin: 2,
+            branches: 2,
+        };
+        let frame = Frame::new(&[0.0, 1.3, 2.7], params.ts);
+        let mut res = Vec::new();
+        residuals(layout, &frame, 0, &params, 0.3, &mut res);
+        residuals(layout, &frame, 1, &params, 0.7, &mut res);
+        let pattern = Pattern::new(layout);
+        let (mut nz, mut q) = (Vec::new(), Vec::new());
+        assemble(&pattern, &res, &mut nz, &mut q);
+        // Dense symmetric P from the upper triangle.
+        let m = layout.nvar();
+        let mut dense = vec![vec![0.0; m]; m];
+        for c in 0..m {
+            for k in pattern.colptr[c]..pattern.colptr[c + 1] {
+                let r = pattern.rowval[k];
+                dense[r][c] = nz[k];
+                dense[c][r] = nz[k];
+            }
+        }
+        let x: Vec<f64> = (0..m).map(|i| 0.1 * (i as f64).sin()).collect();
+        let quad: f64 = (0..m)
+            .map(|r| 0.5 * x[r] * (0..m).map(|c| dense[r][c] * x[c]).sum::<f64>() + q[r] * x[r])
+            .sum();
+        let zero = vec![0.0; m];
+        let expect = objective(&res, &x) - objective(&res, &zero);
+        assert!(
+            (quad - expect).abs() < 1e-9 * expect.abs().max(1.0),
+            "{quad} vs {expect}"
+        );
+        // And the objective equals the weighted branch costs up to pinned-only constants.
+        let d0 = frame.sequence(layout, 0, &x);
+        let d1 = frame.sequence(layout, 1, &x);
+        let total = 0.3 * branch_cost(&d0, &params) + 0.7 * branch_cost(&d1, &params);
+        let d0z = frame.sequence(layout, 0, &zero);
+        let d1z = frame.sequence(layout, 1, &zero);
+        let total_zero = 0.3 * branch_cost(&d0z, &params) + 0.7 * branch_cost(&d1z, &params);
+        assert!(((total - total_zero) - expect).abs() < 1e-8 * expect.abs().max(1.0));
+    }
+}

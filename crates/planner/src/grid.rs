@@ -1,0 +1,297 @@
+//! The time grid: pinned, shared and tail indices, forward differences, and the deviation
+//! coordinates the solver works in.
+//!
+//! A branch's sequence `s_0..s_{n-1}` is stored relative to the origin `s_P` (the last pin),
+//! `d_i = s_i - s_P`, and the free points are solved as deviations from the constant-speed
+//! extrapolation of the pins,
+//!
+//! ```text
+//! x_i = d_i - v_pin · (t_i - t_P),     v_pin = (s_P - s_{P-1}) / ts,
+//! ```
+//!
+//! which keeps clarabel's data of order one instead of absolute arc lengths (`planner.md`'s
+//! measured facts). Every difference stencil is then affine in x with a small constant.
+
+use phantasis_model::PlannerParams;
+
+/// The first pins `s_i = s + v·t_i + a·t_i²/2`, `t_i = i·ts`, `i = 0..=pin`, m.
+///
+/// The speed never goes below 0: a negative `v` counts as 0, and a braking `a < 0` holds
+/// the position from the time the speed reaches 0 (`planner.md`, timing).
+pub fn initial_pins(s: f64, v: f64, a: f64, params: &PlannerParams) -> Vec<f64> {
+    let v = v.max(0.0);
+    let stop_time = if a < 0.0 { v / -a } else { f64::INFINITY };
+    (0..=params.pin)
+        .map(|i| {
+            let t = (i as f64 * params.ts).min(stop_time);
+            s + v * t + 0.5 * a * t * t
+        })
+        .collect()
+}
+
+/// Forward differences of a sequence `s` at step `ts`: speeds `v_i` (m/s, `len - 1`),
+/// accelerations `a_i` (m/s², `len - 2`) and jerks `j_i` (m/s³, `len - 3`).
+///
+/// ```text
+/// v_i = (s_{i+1} - s_i)/ts,  a_i = (s_{i+2} - 2 s_{i+1} + s_i)/ts²,
+/// j_i = (s_{i+3} - 3 s_{i+2} + 3 s_{i+1} - s_i)/ts³
+/// ```
+pub fn derivatives(s: &[f64], ts: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let v: Vec<f64> = s.windows(2).map(|w| (w[1] - w[0]) / ts).collect();
+    let a: Vec<f64> = s
+        .windows(3)
+        .map(|w| (w[2] - 2.0 * w[1] + w[0]) / (ts * ts))
+        .collect();
+    let j: Vec<f64> = s
+        .windows(4)
+        .map(|w| (w[3] - 3.0 * w[2] + 3.0 * w[1] - w[0]) / (ts * ts * ts))
+        .collect();
+    (v, a, j)
+}
+
+/// Where each point of each branch lives among the solver's variables.
+///
+/// Columns `0..pin` are the shared points `P+1..=2P`; then each branch's tail
+/// `2P+1..=n-1`, branch after branch.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Layout {
+    /// Support points per branch.
+    pub n: usize,
+    /// Pin index P.
+    pub pin: usize,
+    /// Number of branches (1, or 2 for plan C).
+    pub branches: usize,
+}
+
+impl Layout {
+    /// Points of one tail, `n - 1 - 2P`.
+    pub fn tail_len(self) -> usize {
+        self.n - 1 - 2 * self.pin
+    }
+
+    /// Number of variables, `P + branches · (n - 1 - 2P)`.
+    pub fn nvar(self) -> usize {
+        self.pin + self.branches * self.tail_len()
+    }
+
+    /// The column of point i of a branch, `None` for a pinned point.
+    pub fn col(self, branch: usize, i: usize) -> Option<usize> {
+        if i <= self.pin {
+            None
+        } else if i <= 2 * self.pin {
+            Some(i - self.pin - 1)
+        } else {
+            Some(self.pin + branch * self.tail_len() + (i - 2 * self.pin - 1))
+        }
+    }
+}
+
+/// The pins of one request in relative form and the extrapolation speed.
+#[derive(Debug, Clone)]
+pub(crate) struct Frame {
+    /// The origin `s_P`, m (absolute).
+    pub origin: f64,
+    /// The extrapolation speed `v_pin = (s_P - s_{P-1})/ts`, m/s.
+    pub v_pin: f64,
+    /// Step, s.
+    pub ts: f64,
+    /// Pin index P.
+    pub pin: usize,
+    /// `s_i - s_P` for `i = 0..=P`, m.
+    pub pinned_rel: Vec<f64>,
+}
+
+impl Frame {
+    /// The frame of pins `s_0..=s_P` at step `ts`.
+    pub fn new(pinned: &[f64], ts: f64) -> Self {
+        let pin = pinned.len() - 1;
+        let origin = pinned[pin];
+        Self {
+            origin,
+            v_pin: (pinned[pin] - pinned[pin - 1]) / ts,
+            ts,
+            pin,
+            pinned_rel: pinned.iter().map(|s| s - origin).collect(),
+        }
+    }
+
+    /// The extrapolation `v_pin · (t_i - t_P)` of a free point, m (relative).
+    pub fn base(&self, i: usize) -> f64 {
+        self.v_pin * (i - self.pin) as f64 * self.ts
+    }
+
+    /// The relative sequence `d_0..d_{n-1}` of one branch from the solution `x`.
+    pub fn sequence(&self, layout: Layout, branch: usize, x: &[f64]) -> Vec<f64> {
+        (0..layout.n)
+            .map(|i| match layout.col(branch, i) {
+                None => self.pinned_rel[i],
+                Some(c) => self.base(i) + x[c],
+            })
+            .collect()
+    }
+}
+
+/// An affine function `constant + Σ coefs[k] · x[cols[k]]` of the variables (at most four
+/// terms: every stencil of `planner.md` spans at most four consecutive points).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Lin {
+    /// Number of terms in use.
+    pub len: usize,
+    /// Variable columns.
+    pub cols: [usize; 4],
+    /// Their coefficients (structural: kept even when zero).
+    pub coefs: [f64; 4],
+    /// The constant part.
+    pub constant: f64,
+}
+
+impl Lin {
+    /// `Σ c · d_i` over `terms = [(i, c)]` of one branch's relative sequence, expressed in
+    /// the variables: pinned points and the extrapolation go to the constant.
+    pub fn new(layout: Layout, frame: &Frame, branch: usize, terms: &[(usize, f64)]) -> Self {
+        let mut lin = Lin {
+            len: 0,
+            cols: [0; 4],
+            coefs: [0.0; 4],
+            constant: 0.0,
+        };
+        for &(i, c) in terms {
+            match layout.col(branch, i) {
+                None => lin.constant += c * frame.pinned_rel[i],
+                Some(col) => {
+                    lin.constant += c * frame.base(i);
+                    lin.cols[lin.len] = col;
+                    lin.coefs[lin.len] = c;
+                    lin.len += 1;
+                }
+            }
+        }
+        lin
+    }
+
+    /// A single variable with coefficient `c`.
+    pub fn variable(col: usize, c: f64) -> Self {
+        Lin {
+            len: 1,
+            cols: [col, 0, 0, 0],
+            coefs: [c, 0.0, 0.0, 0.0],
+            constant: 0.0,
+        }
+    }
+
+    /// The same function plus a constant.
+    pub fn plus(mut self, c: f64) -> Self {
+        self.constant += c;
+        self
+    }
+
+    /// Its value at x.
+    pub fn eval(&self, x: &[f64]) -> f64 {
+        self.terms()
+            .fold(self.constant, |acc, (col, c)| acc + c * x[col])
+    }
+
+    /// Sum of the magnitudes of its parts at x (the scale of a relative tolerance).
+    pub fn magnitude(&self, x: &[f64]) -> f64 {
+        self.terms().fold(self.constant.abs(), |acc, (col, c)| {
+            acc + (c * x[col]).abs()
+        })
+    }
+
+    /// Its (column, coefficient) terms.
+    pub fn terms(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
+        self.cols[..self.len]
+            .iter()
+            .copied()
+            .zip(self.coefs[..self.len].iter().copied())
+    }
+
+    /// Whether a term's column is at or beyond `first`.
+    pub fn touches_from(&self, first: usize) -> bool {
+        self.cols[..self.len].iter().any(|&c| c >= first)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn initial_pins_follow_the_kinematics_and_never_reverse() {
+        let params = PlannerParams {
+            pin: 3,
+            ts: 0.5,
+            ..PlannerParams::default()
+        };
+        let pins = initial_pins(10.0, 2.0, 1.0, &params);
+        let expect: Vec<f64> = (0..4)
+            .map(|i| {
+                let t = i as f64 * 0.5;
+                10.0 + 2.0 * t + 0.5 * t * t
+            })
+            .collect();
+        for (p, e) in pins.iter().zip(&expect) {
+            assert!((p - e).abs() < 1e-12);
+        }
+        // 2 m/s braking at 4 m/s² stops after 0.5 s at 10 + 0.5 m and holds.
+        let pins = initial_pins(10.0, 2.0, -4.0, &params);
+        assert!((pins[1] - 10.5).abs() < 1e-12);
+        assert!((pins[2] - 10.5).abs() < 1e-12 && (pins[3] - 10.5).abs() < 1e-12);
+        let pins = initial_pins(3.0, -1.0, -1.0, &params);
+        assert!(pins.iter().all(|&p| p == 3.0));
+    }
+
+    #[test]
+    fn derivatives_of_a_cubic_are_its_exact_forward_differences() {
+        // s = t³: v_0 = ts², a_0 = 6 ts (at step ts from t = 0), j = 6.
+        let ts = 0.1;
+        let s: Vec<f64> = (0..6).map(|i| (i as f64 * ts).powi(3)).collect();
+        let (v, a, j) = derivatives(&s, ts);
+        assert_eq!((v.len(), a.len(), j.len()), (5, 4, 3));
+        assert!((v[0] - ts * ts).abs() < 1e-12);
+        assert!((a[0] - 6.0 * ts).abs() < 1e-9);
+        assert!(j.iter().all(|j| (j - 6.0).abs() < 1e-7));
+    }
+
+    #[test]
+    fn layout_places_shared_points_once_and_tails_per_branch() {
+        let layout = Layout {
+            n: 10,
+            pin: 2,
+            branches: 2,
+        };
+        assert_eq!(layout.tail_len(), 5);
+        assert_eq!(layout.nvar(), 12);
+        assert_eq!(layout.col(0, 2), None);
+        assert_eq!(layout.col(1, 3), Some(0));
+        assert_eq!(layout.col(0, 4), layout.col(1, 4));
+        assert_eq!(layout.col(0, 5), Some(2));
+        assert_eq!(layout.col(1, 5), Some(7));
+        assert_eq!(layout.col(1, 9), Some(11));
+    }
+
+    #[test]
+    fn deviation_coordinates_reproduce_the_sequence() {
+        let layout = Layout {
+            n: 8,
+            pin: 2,
+            branches: 1,
+        };
+        let pinned = [100.0, 101.0, 102.5];
+        let frame = Frame::new(&pinned, 0.1);
+        let x = [0.1, -0.2, 0.3, 0.0, 0.5];
+        let d = frame.sequence(layout, 0, &x);
+        // d_i = s_i - s_P; the free ones are v_pin (t_i - t_P) + x.
+        assert!((d[0] + 2.5).abs() < 1e-12 && d[2] == 0.0);
+        assert!((d[3] - (15.0 * 0.1 + 0.1)).abs() < 1e-12);
+        // A stencil in the variables evaluates to the same number as on d.
+        let lin = Lin::new(
+            layout,
+            &frame,
+            0,
+            &[(4, 1.0), (3, -3.0), (2, 3.0), (1, -1.0)],
+        );
+        let direct = d[4] - 3.0 * d[3] + 3.0 * d[2] - d[1];
+        assert!((lin.eval(&x) - direct).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,358 @@
+//! Policies A, B, C and Z: which objects each branch treats as real, which the plan
+//! considers for Plan Z, plan C's weights (paper eq. 5), and the Plan Z brake profile.
+//!
+//! | policy | branches | treats as real (gap rows) | considers (Plan-Z rows) |
+//! |---|---|---|---|
+//! | A | one | confirmed | confirmed |
+//! | B | one | every object | every object |
+//! | C | A and B | A: confirmed; B: confirmed + the most critical uncertain (B tail only) | every object |
+//! | Z | none | — | — |
+//!
+//! An object is confirmed when `p >= p_confirm`. The most critical uncertain object has the
+//! smallest `lo_i` at the first index `i >= P` where it is present (ties: the smaller id).
+//! Objects present at no free index are ignored by every policy.
+
+use phantasis_model::{
+    Branch, DetectorRates, ObjectPrediction, PlanRequest, PlannerParams, Policy, Weighting, Weights,
+};
+
+use crate::grid::derivatives;
+
+/// Plan C's normalized branch weights for an uncertain object of existence `p`.
+///
+/// Paper eq. (5): `w_A = (1 - p)·p_TN + p·p_FP`, `w_B = p·p_TP + (1 - p)·p_FN`; with
+/// `Weighting::Existence`, `w_A = 1 - p`, `w_B = p`. Both are divided by `w_A + w_B`. When
+/// that sum is 0 (only for rates at 0 or 1 that carry no information), both get 1/2.
+pub fn weights(p: f64, rates: &DetectorRates, weighting: Weighting) -> Weights {
+    let (a, b) = match weighting {
+        Weighting::Paper => (
+            (1.0 - p) * rates.p_tn() + p * rates.fp,
+            p * rates.tp + (1.0 - p) * rates.p_fn(),
+        ),
+        Weighting::Existence => (1.0 - p, p),
+    };
+    let sum = a + b;
+    if sum > 0.0 && sum.is_finite() {
+        Weights {
+            a: a / sum,
+            b: b / sum,
+        }
+    } else {
+        Weights { a: 0.5, b: 0.5 }
+    }
+}
+
+/// The pinned state at `t_P`: position (m), speed `v_pin = (s_P - s_{P-1})/ts` (m/s) and
+/// acceleration `(s_P - 2 s_{P-1} + s_{P-2})/ts²` (m/s², 0 with a single interval of pins).
+fn pinned_state(pinned: &[f64], ts: f64) -> (f64, f64, f64) {
+    let p = pinned.len() - 1;
+    let v = (pinned[p] - pinned[p - 1]) / ts;
+    let a = if p >= 2 {
+        (pinned[p] - 2.0 * pinned[p - 1] + pinned[p - 2]) / (ts * ts)
+    } else {
+        0.0
+    };
+    (pinned[p], v, a)
+}
+
+/// The smallest `τ` in `(0, len]` where `v0 + a0 τ + jerk τ²/2` reaches 0 from `v0 > 0`.
+fn first_stop(v0: f64, a0: f64, jerk: f64, len: f64) -> Option<f64> {
+    let roots: [f64; 2] = if jerk == 0.0 {
+        [
+            if a0 < 0.0 { -v0 / a0 } else { f64::INFINITY },
+            f64::INFINITY,
+        ]
+    } else {
+        let disc = a0 * a0 - 2.0 * jerk * v0;
+        if disc < 0.0 {
+            return None;
+        }
+        let sq = disc.sqrt();
+        [(-a0 - sq) / jerk, (-a0 + sq) / jerk]
+    };
+    roots
+        .into_iter()
+        .filter(|&t| t > 0.0 && t <= len)
+        .reduce(f64::min)
+}
+
+/// Plan Z: from the pinned state, brake at `b_safe` with the acceleration moving toward
+/// `-b_safe` at jerk at most `j_z` until standstill, then hold. `s_0..=s_P` are the pins.
+pub fn plan_z(pinned: &[f64], params: &PlannerParams) -> Branch {
+    let ts = params.ts;
+    let p = pinned.len() - 1;
+    let (s0, v0, a0) = pinned_state(pinned, ts);
+    // Piecewise-constant jerk: ramp toward -b_safe, then constant deceleration.
+    let target = -params.b_safe;
+    let ramp_jerk = if a0 > target { -params.j_z } else { params.j_z };
+    let ramp_len = (a0 - target).abs() / params.j_z;
+    let mut segments: Vec<(f64, f64, f64, f64, f64)> = Vec::with_capacity(3); // (t_start, s, v, a, jerk)
+    let mut stop: Option<(f64, f64)> = None; // (time, position)
+    let (mut t, mut s, mut v, mut a) = (0.0, s0, v0, a0);
+    if v <= 0.0 && a <= 0.0 {
+        stop = Some((0.0, s));
+    }
+    for (jerk, len) in [(ramp_jerk, ramp_len), (0.0, f64::INFINITY)] {
+        if stop.is_some() {
+            break;
+        }
+        segments.push((t, s, v, a, jerk));
+        if let Some(tau) = first_stop(v, a, jerk, len) {
+            let pos = s + v * tau + a * tau * tau / 2.0 + jerk * tau.powi(3) / 6.0;
+            stop = Some((t + tau, pos));
+            break;
+        }
+        s += v * len + a * len * len / 2.0 + jerk * len.powi(3) / 6.0;
+        v += a * len + jerk * len * len / 2.0;
+        a += jerk * len;
+        t += len;
+    }
+    let mut seq: Vec<f64> = pinned.to_vec();
+    for i in p + 1..params.n {
+        let time = (i - p) as f64 * ts;
+        let value = match stop {
+            Some((t_stop, pos)) if time >= t_stop => pos,
+            _ => match segments.iter().rev().find(|seg| seg.0 <= time) {
+                Some(&(t0, s0, v0, a0, jerk)) => {
+                    let tau = time - t0;
+                    s0 + v0 * tau + a0 * tau * tau / 2.0 + jerk * tau.powi(3) / 6.0
+                }
+                None => s0,
+            },
+        };
+        seq.push(value);
+    }
+    let (v, a, j) = derivatives(&seq, ts);
+    Branch {
+        name: "Z".into(),
+        weight: 1.0,
+        s: seq,
+        v,
+        a,
+        j,
+    }
+}
+
+/// One branch of a policy: which objects are real for it and from which index.
+#[derive(Debug, Clone)]
+pub(crate) struct BranchSpec {
+    /// "A" or "B".
+    pub name: &'static str,
+    /// Its normalized weight.
+    pub weight: f64,
+    /// `(object index, first index of its gap rows)` of every object it treats as real.
+    pub real: Vec<(usize, usize)>,
+}
+
+/// What a policy asks of the optimization.
+#[derive(Debug, Clone)]
+pub(crate) struct Setup {
+    /// The branches, in output order.
+    pub branches: Vec<BranchSpec>,
+    /// Indices of the objects the plan considers (Plan-Z rows).
+    pub considered: Vec<usize>,
+    /// Plan C's normalized weights when it has two branches.
+    pub weights: Option<Weights>,
+}
+
+/// The lower bound `mean_i - k·std_i` (m, absolute).
+fn lo(object: &ObjectPrediction, i: usize, params: &PlannerParams) -> f64 {
+    object.mean[i] - params.truncation_k * object.std[i]
+}
+
+/// The most critical uncertain object among `candidates` (indices into `objects`).
+pub(crate) fn most_critical(
+    objects: &[ObjectPrediction],
+    candidates: &[usize],
+    params: &PlannerParams,
+) -> Option<usize> {
+    let key = |k: usize| {
+        let o = &objects[k];
+        let first = (params.pin..params.n)
+            .find(|&i| o.is_present(i))
+            .unwrap_or(params.pin);
+        (lo(o, first, params), o.id)
+    };
+    candidates.iter().copied().min_by(|&x, &y| {
+        let (kx, ky) = (key(x), key(y));
+        kx.0.total_cmp(&ky.0).then(kx.1.cmp(&ky.1))
+    })
+}
+
+/// The setup of policy A, B or C for a validated request (`None` for plan Z, which has no
+/// optimization).
+pub(crate) fn setup(request: &PlanRequest) -> Option<Setup> {
+    let params = &request.params;
+    let pin = params.pin;
+    let relevant: Vec<usize> = (0..request.objects.len())
+        .filter(|&k| (pin + 1..params.n).any(|i| request.objects[k].is_present(i)))
+        .collect();
+    let (confirmed, uncertain): (Vec<usize>, Vec<usize>) = relevant
+        .iter()
+        .partition(|&&k| request.objects[k].existence >= params.p_confirm);
+    let free = pin + 1;
+    let real = |ks: &[usize]| ks.iter().map(|&k| (k, free)).collect::<Vec<_>>();
+    let single = |name, real| Setup {
+        branches: vec![BranchSpec {
+            name,
+            weight: 1.0,
+            real,
+        }],
+        considered: Vec::new(),
+        weights: None,
+    };
+    Some(match request.policy {
+        Policy::Z => return None,
+        Policy::A => Setup {
+            considered: confirmed.clone(),
+            ..single("A", real(&confirmed))
+        },
+        Policy::B => Setup {
+            considered: relevant.clone(),
+            ..single("B", real(&relevant))
+        },
+        Policy::C => match most_critical(&request.objects, &uncertain, params) {
+            None => Setup {
+                considered: relevant.clone(),
+                ..single("A", real(&confirmed))
+            },
+            Some(critical) => {
+                let w = weights(
+                    request.objects[critical].existence,
+                    &request.detector,
+                    params.weighting,
+                );
+                let mut real_b = real(&confirmed);
+                real_b.push((critical, 2 * pin + 1));
+                Setup {
+                    branches: vec![
+                        BranchSpec {
+                            name: "A",
+                            weight: w.a,
+                            real: real(&confirmed),
+                        },
+                        BranchSpec {
+                            name: "B",
+                            weight: w.b,
+                            real: real_b,
+                        },
+                    ],
+                    considered: relevant,
+                    weights: Some(w),
+                }
+            }
+        },
+    })
+}
+
+/// The first considered object (present at `t_P`) already inside the pinned stopping
+/// distance: `s_P + t_react · v_pin + v_pin² / (2 b_safe) > lo_P + stop_P - d0`.
+pub(crate) fn inside_stopping_distance(
+    request: &PlanRequest,
+    considered: &[usize],
+) -> Option<String> {
+    let params = &request.params;
+    let pin = params.pin;
+    let (s, v, _) = pinned_state(&request.pinned, params.ts);
+    let stop_at = s + params.t_react * v + v * v / (2.0 * params.b_safe);
+    considered.iter().find_map(|&k| {
+        let o = &request.objects[k];
+        if !o.is_present(pin) {
+            return None;
+        }
+        let u = o.speed[pin].max(0.0);
+        let bound = lo(o, pin, params) + u * u / (2.0 * params.b_obj) - params.d0;
+        (stop_at > bound).then(|| {
+            format!(
+                "object {} is inside the pinned stopping distance: stopping point {stop_at:.3} m is beyond its bound {bound:.3} m",
+                o.id
+            )
+        })
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn weights_are_the_papers_eq_5() {
+        // p = 0.3, tp = 0.9, fp = 0.1: w_A = 0.7·0.9 + 0.3·0.1 = 0.66, w_B = 0.3·0.9 + 0.7·0.1 = 0.34.
+        let w = weights(0.3, &DetectorRates::new(0.9, 0.1), Weighting::Paper);
+        assert!((w.a - 0.66).abs() < 1e-12 && (w.b - 0.34).abs() < 1e-12);
+        // p = 0.5, tp = 0.9, fp = 0.6: w_A = 0.5·0.4 + 0.5·0.6 = 0.5, w_B = 0.5·0.9 + 0.5·0.1 = 0.5;
+        // p = 0.8: w_A = 0.2·0.4 + 0.8·0.6 = 0.56, w_B = 0.8·0.9 + 0.2·0.1 = 0.74, sum 1.3.
+        let rates = DetectorRates::new(0.9, 0.6);
+        let w = weights(0.5, &rates, Weighting::Paper);
+        assert!((w.a - 0.5).abs() < 1e-12 && (w.b - 0.5).abs() < 1e-12);
+        let w = weights(0.8, &rates, Weighting::Paper);
+        assert!((w.a - 0.56 / 1.3).abs() < 1e-12 && (w.b - 0.74 / 1.3).abs() < 1e-12);
+        let w = weights(0.8, &rates, Weighting::Existence);
+        assert!((w.a - 0.2).abs() < 1e-12 && (w.b - 0.8).abs() < 1e-12);
+        // Given tn and fn are used as given.
+        let rates = DetectorRates {
+            tp: 0.7,
+            fp: 0.2,
+            tn: Some(0.8),
+            fn_: Some(0.3),
+        };
+        let w = weights(0.4, &rates, Weighting::Paper);
+        let (a, b) = (0.6 * 0.8 + 0.4 * 0.2, 0.4 * 0.7 + 0.6 * 0.3);
+        assert!((w.a - a / (a + b)).abs() < 1e-12 && (w.b - b / (a + b)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn plan_z_brakes_with_limited_jerk_and_holds() {
+        let params = PlannerParams {
+            n: 60,
+            pin: 2,
+            ts: 0.1,
+            ..PlannerParams::default()
+        };
+        // 10 m/s, no acceleration: ramp to -6 in 0.2 s (jerk -30), then -6 until standstill.
+        let pinned = [0.0, 1.0, 2.0];
+        let z = plan_z(&pinned, &params);
+        assert_eq!(&z.s[..3], &pinned);
+        // Closed form: ramp covers 10·0.2 - 30·0.2³/6 = 1.96 m, leaves 10 - 0.6 = 9.4 m/s;
+        // then 9.4²/12 m at -6 m/s².
+        let stop = 2.0 + 1.96 + 9.4 * 9.4 / 12.0;
+        assert!(
+            (z.s.last().unwrap() - stop).abs() < 1e-9,
+            "{}",
+            z.s.last().unwrap()
+        );
+        // At t_P + 0.1 s: 10·0.1 - 30·0.1³/6.
+        assert!((z.s[3] - (2.0 + 1.0 - 0.005)).abs() < 1e-12);
+        assert!(z.v.iter().all(|&v| v >= -1e-12));
+        assert!(z.a.iter().all(|&a| a >= -params.b_safe - 1e-9));
+        // Braking sets in with jerk at most j_z (the stop itself is a jump of a to 0).
+        assert!(z.j.iter().all(|&j| j >= -params.j_z - 1e-6));
+        // Standing still: holds at s_P.
+        let z = plan_z(&[5.0, 5.0, 5.0], &params);
+        assert!(z.s.iter().all(|&s| s == 5.0));
+    }
+
+    fn object(id: u64, p: f64, mean: f64, first: usize, n: usize) -> ObjectPrediction {
+        ObjectPrediction {
+            id,
+            existence: p,
+            mean: vec![mean; n],
+            std: vec![0.5; n],
+            speed: vec![0.0; n],
+            present: Some((0..n).map(|i| i >= first).collect()),
+        }
+    }
+
+    #[test]
+    fn most_critical_uses_the_first_present_index_and_breaks_ties_by_id() {
+        let params = PlannerParams::default();
+        let n = params.n;
+        let mut objects = vec![object(9, 0.3, 60.0, 0, n), object(4, 0.3, 40.0, 30, n)];
+        // Object 4 is present only from index 30, but there its bound is the smallest.
+        assert_eq!(most_critical(&objects, &[0, 1], &params), Some(1));
+        objects[1].mean[30] = 80.0;
+        assert_eq!(most_critical(&objects, &[0, 1], &params), Some(0));
+        let objects = vec![object(9, 0.3, 50.0, 0, n), object(4, 0.6, 50.0, 0, n)];
+        assert_eq!(most_critical(&objects, &[0, 1], &params), Some(1));
+    }
+}

@@ -1,0 +1,734 @@
+//! One replan: build the problem of a policy, solve it with clarabel (the sequential convex
+//! loop when the risk term is on), check the solution, and fall back to plan Z when needed.
+//!
+//! clarabel solves `min ½ xᵀPx + qᵀx` s.t. `Ax + s = b`, `s ∈ K`, with K the nonnegative
+//! orthant of the linear rows followed by one `SecondOrderConeT(3)` per Plan-Z row. The
+//! [`Workspace`] keeps one solver per problem structure (layout, row counts and the sparsity
+//! of A); a later request with the same structure only overwrites the values with
+//! `update_P`, `update_q`, `update_A` and `update_b`, which presolve and dropped zeros would
+//! forbid (both off). A solver holds no state between solves that changes its answer
+//! (clarabel starts every solve from its default point), so a reused workspace returns the
+//! same plan as a fresh one.
+
+use std::time::Instant;
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use phantasis_model::{PlanRequest, PlanResult, Policy};
+
+use crate::constraints::Constraints;
+use crate::cost::{self, branch_cost, Pattern, Residual};
+use crate::grid::{derivatives, Frame, Layout};
+use crate::policies::{self, plan_z, Setup};
+use crate::risk::{self, RiskTerm};
+use crate::validate::{validate, PlanError};
+
+/// Most problem structures a workspace keeps a solver for (least recently used goes first).
+const CACHE_SIZE: usize = 8;
+
+/// The sequential convex loop stops when no point moved more than this, m.
+const STEP_TOL: f64 = 1e-3;
+
+/// Which clarabel settings a solve uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum SettingsKind {
+    /// Iterative refinement and equilibration off, persistent solver (`planner.md`'s facts).
+    Fast,
+    /// clarabel's defaults, fresh solver: the one re-solve before plan Z.
+    Default,
+}
+
+/// Test hooks: forced clarabel settings and forced plan-C weights.
+#[cfg(test)]
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Overrides {
+    /// Iteration limit of every solve.
+    pub max_iter: Option<u32>,
+    /// Iteration limit of the fast solves only.
+    pub fast_max_iter: Option<u32>,
+    /// Solve with clarabel's defaults only.
+    pub default_only: bool,
+    /// Plan C's branch weights `(w_A, w_B)`.
+    pub weights: Option<(f64, f64)>,
+}
+
+/// The structure a cached solver was built for.
+#[derive(Debug, Clone, PartialEq)]
+struct Key {
+    layout: Layout,
+    rows: usize,
+    cones: usize,
+    a_colptr: Vec<usize>,
+    a_rowval: Vec<usize>,
+}
+
+struct Cached {
+    key: Key,
+    solver: DefaultSolver<f64>,
+    used: u64,
+}
+
+/// Reusable buffers of one problem.
+#[derive(Default)]
+struct Scratch {
+    pattern: Option<Pattern>,
+    residuals: Vec<Residual>,
+    cons: Constraints,
+    risk: Vec<RiskTerm>,
+    p_nz: Vec<f64>,
+    q: Vec<f64>,
+    a_colptr: Vec<usize>,
+    a_rowval: Vec<usize>,
+    a_nz: Vec<f64>,
+    b: Vec<f64>,
+    cursor: Vec<usize>,
+    x: Vec<f64>,
+}
+
+/// Reusable scratch of the planner: one persistent clarabel solver per problem structure
+/// and the buffers the problem is built in. It only caches: [`plan`] returns the same
+/// result with a fresh or a reused workspace.
+#[derive(Default)]
+pub struct Workspace {
+    cache: Vec<Cached>,
+    clock: u64,
+    s: Scratch,
+    #[cfg(test)]
+    pub(crate) overrides: Overrides,
+    #[cfg(test)]
+    pub(crate) scp_trace: Vec<Vec<f64>>,
+}
+
+impl std::fmt::Debug for Workspace {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Workspace")
+            .field("cached_solvers", &self.cache.len())
+            .finish()
+    }
+}
+
+impl Workspace {
+    /// An empty workspace.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Number of solvers currently cached.
+    pub fn cached_solvers(&self) -> usize {
+        self.cache.len()
+    }
+
+    fn settings(&self, kind: SettingsKind) -> DefaultSettings<f64> {
+        let mut settings = DefaultSettings::<f64> {
+            verbose: false,
+            ..DefaultSettings::default()
+        };
+        if kind == SettingsKind::Fast {
+            settings.presolve_enable = false;
+            settings.input_sparse_dropzeros = false;
+            settings.iterative_refinement_enable = false;
+            settings.equilibrate_enable = false;
+        }
+        #[cfg(test)]
+        if let Some(max_iter) = self.overrides.max_iter {
+            settings.max_iter = max_iter;
+        }
+        #[cfg(test)]
+        if let (Some(max_iter), SettingsKind::Fast) = (self.overrides.fast_max_iter, kind) {
+            settings.max_iter = max_iter;
+        }
+        settings
+    }
+
+    /// Fills the residuals, rows, cones and risk terms of a setup.
+    fn build(&mut self, request: &PlanRequest, setup: &Setup, layout: Layout, frame: &Frame) {
+        let params = &request.params;
+        let s = &mut self.s;
+        s.residuals.clear();
+        s.cons.clear();
+        s.risk.clear();
+        for (branch, spec) in setup.branches.iter().enumerate() {
+            cost::residuals(layout, frame, branch, params, spec.weight, &mut s.residuals);
+            let first_col = if branch == 0 { 0 } else { layout.pin };
+            s.cons.kinematic(layout, frame, branch, params, first_col);
+        }
+        for (branch, spec) in setup.branches.iter().enumerate() {
+            for &(k, from) in &spec.real {
+                s.cons
+                    .gap(layout, frame, branch, params, &request.objects[k], from);
+            }
+        }
+        for &k in &setup.considered {
+            s.cons.plan_z(layout, frame, params, &request.objects[k]);
+        }
+        risk::terms(request, setup, layout, frame, &mut s.risk);
+        if s.pattern.as_ref().is_none_or(|p| p.layout != layout) {
+            s.pattern = Some(Pattern::new(layout));
+        }
+    }
+
+    /// Fills P and q from the residuals (and the convexified risk around `center`).
+    fn assemble_objective(&mut self, center: Option<&[f64]>) {
+        let s = &mut self.s;
+        let Some(pattern) = s.pattern.as_ref() else {
+            return;
+        };
+        cost::assemble(pattern, &s.residuals, &mut s.p_nz, &mut s.q);
+        if let Some(center) = center {
+            risk::convexify(&s.risk, center, pattern, &mut s.p_nz, &mut s.q);
+        }
+    }
+
+    /// Fills A (CSC, rows in order) and b from the rows and cones: a row `lin <= upper` is
+    /// `lin.coefs · x + s = upper - lin.constant`; a cone part p is `s = p(x)`.
+    fn assemble_constraints(&mut self, nvar: usize) {
+        let s = &mut self.s;
+        let rows = &s.cons.rows;
+        let cones = &s.cons.cones;
+        s.a_colptr.clear();
+        s.a_colptr.resize(nvar + 1, 0);
+        for lin in rows
+            .iter()
+            .map(|r| &r.lin)
+            .chain(cones.iter().flat_map(|c| c.parts.iter()))
+        {
+            for (col, _) in lin.terms() {
+                s.a_colptr[col + 1] += 1;
+            }
+        }
+        for c in 0..nvar {
+            s.a_colptr[c + 1] += s.a_colptr[c];
+        }
+        let nnz = s.a_colptr[nvar];
+        s.a_rowval.clear();
+        s.a_rowval.resize(nnz, 0);
+        s.a_nz.clear();
+        s.a_nz.resize(nnz, 0.0);
+        s.cursor.clear();
+        s.cursor.extend_from_slice(&s.a_colptr[..nvar]);
+        s.b.clear();
+        let mut place = |row: usize, lin: &crate::grid::Lin, sign: f64| {
+            for (col, c) in lin.terms() {
+                let k = s.cursor[col];
+                s.a_rowval[k] = row;
+                s.a_nz[k] = sign * c;
+                s.cursor[col] += 1;
+            }
+        };
+        let mut row = 0;
+        for r in rows {
+            place(row, &r.lin, 1.0);
+            s.b.push(r.upper - r.lin.constant);
+            row += 1;
+        }
+        for cone in cones {
+            for part in &cone.parts {
+                place(row, part, -1.0);
+                s.b.push(part.constant);
+                row += 1;
+            }
+        }
+    }
+
+    /// One clarabel solve of the assembled problem; the solution is left in `s.x`.
+    fn solve(&mut self, layout: Layout, kind: SettingsKind) -> Result<(SolverStatus, u32), String> {
+        #[cfg(test)]
+        let kind = if self.overrides.default_only {
+            SettingsKind::Default
+        } else {
+            kind
+        };
+        let settings = self.settings(kind);
+        let s = &self.s;
+        let nvar = layout.nvar();
+        let (rows, cones) = (s.cons.rows.len(), s.cons.cones.len());
+        let Some(pattern) = s.pattern.as_ref() else {
+            return Err("no objective pattern".into());
+        };
+        let fresh = |settings: DefaultSettings<f64>| {
+            let p = CscMatrix::new(
+                nvar,
+                nvar,
+                pattern.colptr.clone(),
+                pattern.rowval.clone(),
+                s.p_nz.clone(),
+            );
+            let a = CscMatrix::new(
+                rows + 3 * cones,
+                nvar,
+                s.a_colptr.clone(),
+                s.a_rowval.clone(),
+                s.a_nz.clone(),
+            );
+            let mut spec = vec![SupportedConeT::NonnegativeConeT(rows)];
+            spec.extend(std::iter::repeat_n(
+                SupportedConeT::SecondOrderConeT(3),
+                cones,
+            ));
+            DefaultSolver::new(&p, &s.q, &a, &s.b, &spec, settings)
+                .map_err(|e| format!("solver setup failed: {e}"))
+        };
+        let mut own;
+        let solver = match kind {
+            SettingsKind::Default => {
+                own = fresh(settings)?;
+                &mut own
+            }
+            SettingsKind::Fast => {
+                self.clock += 1;
+                let found = self.cache.iter().position(|c| {
+                    c.key.layout == layout
+                        && c.key.rows == rows
+                        && c.key.cones == cones
+                        && c.key.a_colptr == s.a_colptr
+                        && c.key.a_rowval == s.a_rowval
+                });
+                let index = match found {
+                    Some(i) => {
+                        let solver = &mut self.cache[i].solver;
+                        let fail = |e: clarabel::solver::DataUpdateError| {
+                            format!("solver update failed: {e}")
+                        };
+                        solver.update_P(&s.p_nz).map_err(fail)?;
+                        solver.update_q(&s.q).map_err(fail)?;
+                        solver.update_A(&s.a_nz).map_err(fail)?;
+                        solver.update_b(&s.b).map_err(fail)?;
+                        i
+                    }
+                    None => {
+                        let solver = fresh(settings)?;
+                        let key = Key {
+                            layout,
+                            rows,
+                            cones,
+                            a_colptr: s.a_colptr.clone(),
+                            a_rowval: s.a_rowval.clone(),
+                        };
+                        if self.cache.len() >= CACHE_SIZE {
+                            if let Some(oldest) =
+                                (0..self.cache.len()).min_by_key(|&i| self.cache[i].used)
+                            {
+                                self.cache.swap_remove(oldest);
+                            }
+                        }
+                        self.cache.push(Cached {
+                            key,
+                            solver,
+                            used: 0,
+                        });
+                        self.cache.len() - 1
+                    }
+                };
+                let entry = &mut self.cache[index];
+                entry.used = self.clock;
+                &mut entry.solver
+            }
+        };
+        solver.solve();
+        let solution = &solver.solution;
+        self.s.x.clear();
+        self.s.x.extend_from_slice(&solution.x);
+        Ok((solution.status, solution.iterations))
+    }
+
+    /// A solve with the fast settings, then once more with clarabel's defaults when the
+    /// first did not end `Solved`. Only `SolverStatus::Solved` counts as success.
+    fn solve_with_retry(&mut self, layout: Layout) -> Result<u32, (String, u32)> {
+        let (first, it1) = self.solve(layout, SettingsKind::Fast).map_err(|e| (e, 0))?;
+        if first == SolverStatus::Solved {
+            return Ok(it1);
+        }
+        let (second, it2) = self
+            .solve(layout, SettingsKind::Default)
+            .map_err(|e| (e, it1))?;
+        if second == SolverStatus::Solved {
+            return Ok(it1 + it2);
+        }
+        Err((
+            format!("solver status {first:?} (with default settings: {second:?})"),
+            it1 + it2,
+        ))
+    }
+
+    /// The sequential convex loop of the risk term, from the solution in `s.x`: accepted
+    /// steps lower the true objective; a rejected step halves the trust region.
+    fn risk_loop(&mut self, request: &PlanRequest, layout: Layout) -> u32 {
+        let params = &request.params;
+        let base_rows = self.s.cons.rows.len();
+        let true_objective =
+            |s: &Scratch, x: &[f64]| cost::objective(&s.residuals, x) + risk::value(&s.risk, x);
+        let mut x = self.s.x.clone();
+        let mut objective = true_objective(&self.s, &x);
+        let mut delta = params.trust_region;
+        let mut iterations = 0;
+        #[cfg(test)]
+        self.scp_trace.push(x.clone());
+        for _ in 0..params.risk_iterations {
+            self.assemble_objective(Some(&x));
+            self.s.cons.rows.truncate(base_rows);
+            self.s.cons.trust(&x, delta);
+            self.assemble_constraints(layout.nvar());
+            match self.solve_with_retry(layout) {
+                Ok(it) => iterations += it,
+                Err((_, it)) => {
+                    iterations += it;
+                    break;
+                }
+            }
+            let candidate = &self.s.x;
+            let step = candidate
+                .iter()
+                .zip(&x)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            let value = true_objective(&self.s, candidate);
+            if value < objective {
+                objective = value;
+                x.clone_from(candidate);
+                #[cfg(test)]
+                self.scp_trace.push(x.clone());
+            } else {
+                delta *= 0.5;
+            }
+            if step < STEP_TOL {
+                break;
+            }
+        }
+        self.s.cons.rows.truncate(base_rows);
+        self.s.x = x;
+        iterations
+    }
+}
+
+/// Plan Z as a result: `fallback` says why (`None` when plan Z was requested).
+fn plan_z_result(request: &PlanRequest, fallback: Option<String>, iterations: u32) -> PlanResult {
+    let branch = plan_z(&request.pinned, &request.params);
+    let origin = request.pinned[request.params.pin];
+    let relative: Vec<f64> = branch.s.iter().map(|s| s - origin).collect();
+    PlanResult {
+        policy: Policy::Z,
+        status: fallback.clone().unwrap_or_else(|| "solved".into()),
+        fallback,
+        iterations,
+        weights: None,
+        cost: branch_cost(&relative, &request.params),
+        branches: vec![branch],
+        solve_time_us: 0,
+    }
+}
+
+fn plan_valid(request: &PlanRequest, ws: &mut Workspace) -> PlanResult {
+    let params = &request.params;
+    #[cfg(test)]
+    ws.scp_trace.clear();
+    #[cfg_attr(not(test), allow(unused_mut))]
+    let Some(mut setup) = policies::setup(request) else {
+        return plan_z_result(request, None, 0);
+    };
+    #[cfg(test)]
+    if let (Some((a, b)), [first, second]) = (ws.overrides.weights, setup.branches.as_mut_slice()) {
+        first.weight = a;
+        second.weight = b;
+        setup.weights = Some(phantasis_model::Weights { a, b });
+    }
+    if let Some(reason) = policies::inside_stopping_distance(request, &setup.considered) {
+        return plan_z_result(request, Some(reason), 0);
+    }
+    let layout = Layout {
+        n: params.n,
+        pin: params.pin,
+        branches: setup.branches.len(),
+    };
+    let frame = Frame::new(&request.pinned, params.ts);
+    ws.build(request, &setup, layout, &frame);
+    ws.assemble_objective(None);
+    ws.assemble_constraints(layout.nvar());
+    let mut iterations = match ws.solve_with_retry(layout) {
+        Ok(it) => it,
+        Err((reason, it)) => return plan_z_result(request, Some(reason), it),
+    };
+    if !ws.s.risk.is_empty() {
+        iterations += ws.risk_loop(request, layout);
+    }
+    let names: Vec<&str> = setup.branches.iter().map(|b| b.name).collect();
+    if let Some(reason) = ws.s.cons.violation(&ws.s.x, &names) {
+        return plan_z_result(request, Some(reason), iterations);
+    }
+    let x = &ws.s.x;
+    let mut total = risk::value(&ws.s.risk, x);
+    let branches = setup
+        .branches
+        .iter()
+        .enumerate()
+        .map(|(b, spec)| {
+            let d = frame.sequence(layout, b, x);
+            total += spec.weight * branch_cost(&d, params);
+            let (v, a, j) = derivatives(&d, params.ts);
+            phantasis_model::Branch {
+                name: spec.name.into(),
+                weight: spec.weight,
+                s: d.iter().map(|d| frame.origin + d).collect(),
+                v,
+                a,
+                j,
+            }
+        })
+        .collect();
+    PlanResult {
+        policy: request.policy,
+        fallback: None,
+        status: "solved".into(),
+        iterations,
+        weights: setup.weights,
+        cost: total,
+        branches,
+        solve_time_us: 0,
+    }
+}
+
+/// Answers one plan request (`planner.md`): validates it, builds the policy's problem,
+/// solves it, and returns the plan, or plan Z with the reason of the fallback.
+///
+/// Errors are malformed requests only; infeasible problems and failed solves are plan Z.
+/// `solve_time_us` is the wall-clock time of the whole call, the only non-deterministic
+/// field of the result.
+pub fn plan(request: &PlanRequest, workspace: &mut Workspace) -> Result<PlanResult, PlanError> {
+    let start = Instant::now();
+    validate(request)?;
+    let mut result = plan_valid(request, workspace);
+    result.solve_time_us = u64::try_from(start.elapsed().as_micros()).unwrap_or(u64::MAX);
+    Ok(result)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use phantasis_model::{DetectorRates, ObjectPrediction, PlannerParams, Weighting};
+
+    /// The ego at 12 m/s behind an uncertain stationary object 60 m ahead, and a confirmed
+    /// lead vehicle 30 m ahead at 10 m/s.
+    fn scene(policy: Policy, with_lead: bool) -> PlanRequest {
+        let params = PlannerParams::default();
+        let n = params.n;
+        let pinned = crate::initial_pins(50.0, 12.0, 0.0, &params);
+        let mut objects = vec![ObjectPrediction {
+            id: 3,
+            existence: 0.4,
+            mean: vec![110.0; n],
+            std: vec![0.5; n],
+            speed: vec![0.0; n],
+            present: None,
+        }];
+        if with_lead {
+            objects.push(ObjectPrediction {
+                id: 8,
+                existence: 0.97,
+                mean: (0..n).map(|i| 80.0 + 10.0 * i as f64 * params.ts).collect(),
+                std: vec![0.3; n],
+                speed: vec![10.0; n],
+                present: None,
+            });
+        }
+        PlanRequest {
+            params,
+            detector: DetectorRates::new(0.9, 0.6),
+            policy,
+            pinned,
+            objects,
+        }
+    }
+
+    fn max_diff(a: &[f64], b: &[f64]) -> f64 {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn fast_settings_match_a_default_settings_solve() {
+        // Plan C without the lead is left out: there clarabel's default equilibration stalls
+        // at AlmostSolved (measured), which is why the fast settings are the primary ones.
+        let cases = [
+            (Policy::A, false),
+            (Policy::B, false),
+            (Policy::A, true),
+            (Policy::B, true),
+            (Policy::C, true),
+        ];
+        for (policy, with_lead) in cases {
+            let request = scene(policy, with_lead);
+            let fast = plan(&request, &mut Workspace::new()).unwrap();
+            let mut ws = Workspace::new();
+            ws.overrides.default_only = true;
+            let reference = plan(&request, &mut ws).unwrap();
+            assert_eq!(fast.status, "solved");
+            assert_eq!(reference.status, "solved");
+            assert_eq!(fast.branches.len(), reference.branches.len());
+            for (f, r) in fast.branches.iter().zip(&reference.branches) {
+                let d = max_diff(&f.s, &r.s);
+                assert!(d < 1e-6, "{policy:?} lead {with_lead}: s differs by {d}");
+            }
+            assert!((fast.cost - reference.cost).abs() < 1e-6 * reference.cost.abs());
+        }
+    }
+
+    #[test]
+    fn plan_c_with_one_weight_zero_is_the_other_plans_shared_segment() {
+        let pin = PlannerParams::default().pin;
+        let shared = |r: &PlanResult, b: usize| r.branches[b].s[pin + 1..=2 * pin].to_vec();
+        for with_lead in [false, true] {
+            let a = plan(&scene(Policy::A, with_lead), &mut Workspace::new()).unwrap();
+            let b = plan(&scene(Policy::B, with_lead), &mut Workspace::new()).unwrap();
+            // The two plans differ, so the comparison below can tell them apart.
+            assert!(max_diff(&shared(&a, 0), &shared(&b, 0)) > 1e-3);
+            for (weights, expect) in [((1.0, 0.0), &a), ((0.0, 1.0), &b)] {
+                let mut ws = Workspace::new();
+                ws.overrides.weights = Some(weights);
+                let c = plan(&scene(Policy::C, with_lead), &mut ws).unwrap();
+                assert_eq!(c.status, "solved");
+                assert_eq!(c.branches.len(), 2);
+                for branch in 0..2 {
+                    let d = max_diff(&shared(&c, branch), &shared(expect, 0));
+                    assert!(d < 1e-6, "weights {weights:?}: shared differs by {d}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_solve_stopped_before_solved_is_retried_with_default_settings_and_never_accepted() {
+        let request = scene(Policy::C, true);
+        let normal = plan(&request, &mut Workspace::new()).unwrap();
+        let mut ws = Workspace::new();
+        ws.overrides.default_only = true;
+        let default_iterations = plan(&request, &mut ws).unwrap().iterations;
+        // The fast solve stops at MaxIterations after 2 iterations; the default re-solve
+        // finishes: the plan is the normal one.
+        let mut ws = Workspace::new();
+        ws.overrides.fast_max_iter = Some(2);
+        let retried = plan(&request, &mut ws).unwrap();
+        assert_eq!(retried.status, "solved");
+        assert_eq!(retried.iterations, 2 + default_iterations);
+        for (r, n) in retried.branches.iter().zip(&normal.branches) {
+            assert!(max_diff(&r.s, &n.s) < 1e-6);
+        }
+        // Both solves stopped: plan Z, with the statuses in the reason.
+        let mut ws = Workspace::new();
+        ws.overrides.max_iter = Some(2);
+        let capped = plan(&request, &mut ws).unwrap();
+        assert_eq!(capped.policy, Policy::Z);
+        let reason = capped.fallback.clone().unwrap_or_default();
+        assert_eq!(
+            reason,
+            "solver status MaxIterations (with default settings: MaxIterations)"
+        );
+        assert_eq!(capped.status, reason);
+        assert_eq!(capped.iterations, 4);
+        assert_eq!(capped.branches[0].name, "Z");
+    }
+
+    #[test]
+    fn existence_weighting_uses_the_plain_probabilities() {
+        // p = 0.4: w_A = 0.6, w_B = 0.4.
+        let mut request = scene(Policy::C, true);
+        request.params.weighting = Weighting::Existence;
+        let w = plan(&request, &mut Workspace::new())
+            .unwrap()
+            .weights
+            .unwrap();
+        assert!((w.a - 0.6).abs() < 1e-12 && (w.b - 0.4).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_risk_loop_lowers_the_true_objective_at_every_accepted_step() {
+        use phantasis_model::prob::TruncatedNormal;
+        let mut params = PlannerParams {
+            risk_weight: 200.0,
+            risk_iterations: 6,
+            ..PlannerParams::default()
+        };
+        params.v_ref = 13.9;
+        let n = params.n;
+        let pinned = crate::initial_pins(0.0, 12.0, 0.0, &params);
+        // A confirmed stationary object 60 m ahead with a wide position distribution: the ego
+        // ends near it, where F(s + d_comfort) is between 0 and 1.
+        let object = ObjectPrediction {
+            id: 1,
+            existence: 1.0,
+            mean: vec![60.0; n],
+            std: vec![2.0; n],
+            speed: vec![0.0; n],
+            present: None,
+        };
+        let request = PlanRequest {
+            params: params.clone(),
+            detector: DetectorRates::new(0.9, 0.1),
+            policy: Policy::A,
+            pinned: pinned.clone(),
+            objects: vec![object],
+        };
+        let mut ws = Workspace::new();
+        let result = plan(&request, &mut ws).unwrap();
+        assert_eq!(result.status, "solved");
+        // The true objective, written out here: eq. (1) plus w_r Σ F over the free indices.
+        let ts = params.ts;
+        let objective = |s: &[f64]| {
+            let mut total = 0.0;
+            for i in 0..n - 3 {
+                let v = (s[i + 1] - s[i]) / ts;
+                let a = (s[i + 2] - 2.0 * s[i + 1] + s[i]) / (ts * ts);
+                let j = (s[i + 3] - 3.0 * s[i + 2] + 3.0 * s[i + 1] - s[i]) / ts.powi(3);
+                total += params.w_v * (v - params.v_ref).powi(2)
+                    + params.w_a * a * a
+                    + params.w_j * j * j;
+            }
+            for &si in &s[params.pin + 1..] {
+                let d = TruncatedNormal {
+                    mean: 60.0,
+                    std: 2.0,
+                    k: params.truncation_k,
+                };
+                total += params.risk_weight * d.cdf(si + params.d_comfort);
+            }
+            total
+        };
+        let layout = Layout {
+            n,
+            pin: params.pin,
+            branches: 1,
+        };
+        let frame = Frame::new(&pinned, ts);
+        let values: Vec<f64> = ws
+            .scp_trace
+            .iter()
+            .map(|x| {
+                objective(
+                    &frame
+                        .sequence(layout, 0, x)
+                        .iter()
+                        .map(|d| frame.origin + d)
+                        .collect::<Vec<_>>(),
+                )
+            })
+            .collect();
+        assert!(values.len() >= 2, "no step was accepted: {values:?}");
+        for w in values.windows(2) {
+            assert!(
+                w[1] < w[0],
+                "an accepted step raised the objective: {values:?}"
+            );
+        }
+        // The loop gained something over the convex solution without the risk term.
+        let improvement = values[0] - objective(&result.branches[0].s);
+        assert!(improvement > 1.0, "{values:?}");
+        // The reported cost is the true objective of the returned plan.
+        let last = *values.last().unwrap_or(&f64::NAN);
+        assert!(
+            (result.cost - last).abs() < 1e-6 * last.abs(),
+            "{} vs {last}",
+            result.cost
+        );
+        assert!((objective(&result.branches[0].s) - last).abs() < 1e-6 * last.abs());
+    }
+}

@@ -1,0 +1,226 @@
+//! Request validation: every number of a [`PlanRequest`] is checked once, here, before any
+//! row is built, and every fault names its field (`objects[0].std[3] = -1 is negative`).
+
+use phantasis_model::{ObjectPrediction, PlanRequest, PlannerParams};
+
+/// A malformed plan request. Solver outcomes are never errors: they become plan Z.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    /// A number or setting is outside its domain.
+    #[error("{field} = {value} {reason}")]
+    Invalid {
+        /// The field, in the request's JSON path notation (`objects[0].std[3]`).
+        field: String,
+        /// Its value as written.
+        value: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// An array has the wrong number of entries.
+    #[error("{field} has {len} entries, expected {expected}")]
+    Length {
+        /// The field, in the request's JSON path notation.
+        field: String,
+        /// The number of entries it has.
+        len: usize,
+        /// The number it must have, with its reason (`n = 60`).
+        expected: String,
+    },
+}
+
+impl PlanError {
+    /// The offending field, in the request's JSON path notation.
+    pub fn field(&self) -> &str {
+        match self {
+            PlanError::Invalid { field, .. } | PlanError::Length { field, .. } => field,
+        }
+    }
+}
+
+fn invalid(field: impl Into<String>, value: impl std::fmt::Display, reason: &str) -> PlanError {
+    PlanError::Invalid {
+        field: field.into(),
+        value: value.to_string(),
+        reason: reason.into(),
+    }
+}
+
+/// The domain a number must lie in.
+#[derive(Clone, Copy)]
+enum Domain {
+    Positive,
+    NonNegative,
+    NonPositive,
+    Probability,
+    Finite,
+}
+
+/// What is wrong with a number for its domain, if anything.
+fn fault(value: f64, domain: Domain) -> Option<&'static str> {
+    if value.is_nan() {
+        return Some("is not a number");
+    }
+    if value.is_infinite() {
+        return Some("is infinite");
+    }
+    match domain {
+        Domain::Positive if value < 0.0 => Some("is negative"),
+        Domain::Positive if value == 0.0 => Some("is zero (must be positive)"),
+        Domain::NonNegative if value < 0.0 => Some("is negative"),
+        Domain::NonPositive if value > 0.0 => Some("is positive (must be <= 0)"),
+        Domain::Probability if !(0.0..=1.0).contains(&value) => Some("is outside [0, 1]"),
+        _ => None,
+    }
+}
+
+fn check(field: &str, value: f64, domain: Domain) -> Result<(), PlanError> {
+    match fault(value, domain) {
+        Some(reason) => Err(invalid(field, value, reason)),
+        None => Ok(()),
+    }
+}
+
+fn check_params(p: &PlannerParams) -> Result<(), PlanError> {
+    use Domain::*;
+    let numbers = [
+        ("params.ts", p.ts, Positive),
+        ("params.v_ref", p.v_ref, NonNegative),
+        ("params.v_max", p.v_max, Positive),
+        ("params.a_min", p.a_min, NonPositive),
+        ("params.a_max", p.a_max, NonNegative),
+        ("params.w_v", p.w_v, Positive),
+        ("params.w_a", p.w_a, Positive),
+        ("params.w_j", p.w_j, Positive),
+        ("params.d0", p.d0, NonNegative),
+        ("params.time_gap", p.time_gap, NonNegative),
+        ("params.t_react", p.t_react, NonNegative),
+        ("params.b_safe", p.b_safe, Positive),
+        ("params.b_obj", p.b_obj, Positive),
+        ("params.truncation_k", p.truncation_k, Positive),
+        ("params.p_confirm", p.p_confirm, Probability),
+        ("params.risk_weight", p.risk_weight, NonNegative),
+        ("params.d_comfort", p.d_comfort, Finite),
+        ("params.trust_region", p.trust_region, Positive),
+        ("params.j_z", p.j_z, Positive),
+        ("params.reinit_tolerance", p.reinit_tolerance, NonNegative),
+    ];
+    for (field, value, domain) in numbers {
+        check(field, value, domain)?;
+    }
+    if p.a_min >= p.a_max {
+        return Err(invalid(
+            "params.a_min",
+            p.a_min,
+            "is not below params.a_max",
+        ));
+    }
+    if p.pin < 1 {
+        return Err(invalid("params.pin", p.pin, "is below 1"));
+    }
+    let min_n = 2 * p.pin + 4;
+    if p.n < min_n {
+        let reason = format!("is below 2·pin + 4 = {min_n}");
+        return Err(invalid("params.n", p.n, &reason));
+    }
+    Ok(())
+}
+
+/// Checks the per-index series `objects[index].<series>`; field names are built on error only.
+fn check_series(
+    index: usize,
+    series: &str,
+    values: &[f64],
+    n: usize,
+    domain: Domain,
+) -> Result<(), PlanError> {
+    if values.len() != n {
+        return Err(PlanError::Length {
+            field: format!("objects[{index}].{series}"),
+            len: values.len(),
+            expected: format!("n = {n}"),
+        });
+    }
+    for (i, &value) in values.iter().enumerate() {
+        if let Some(reason) = fault(value, domain) {
+            return Err(invalid(
+                format!("objects[{index}].{series}[{i}]"),
+                value,
+                reason,
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn check_object(index: usize, object: &ObjectPrediction, n: usize) -> Result<(), PlanError> {
+    if let Some(reason) = fault(object.existence, Domain::Probability) {
+        return Err(invalid(
+            format!("objects[{index}].existence"),
+            object.existence,
+            reason,
+        ));
+    }
+    check_series(index, "mean", &object.mean, n, Domain::Finite)?;
+    check_series(index, "std", &object.std, n, Domain::Positive)?;
+    check_series(index, "speed", &object.speed, n, Domain::Finite)?;
+    if let Some(present) = &object.present {
+        if present.len() != n {
+            return Err(PlanError::Length {
+                field: format!("objects[{index}].present"),
+                len: present.len(),
+                expected: format!("n = {n}"),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Checks a request completely: settings, detector rates, pins and objects.
+///
+/// Rejected: NaN or infinite numbers, a non-positive std, probabilities outside [0, 1],
+/// `pin < 1`, `n < 2·pin + 4`, `pinned` without exactly `pin + 1` entries or going
+/// backwards, per-index object arrays without exactly `n` entries, repeated object ids,
+/// inconsistent detector rates. (Unknown JSON fields are rejected by serde when parsing.)
+pub fn validate(request: &PlanRequest) -> Result<(), PlanError> {
+    let p = &request.params;
+    check_params(p)?;
+    request
+        .detector
+        .validate()
+        .map_err(|e| PlanError::Invalid {
+            field: format!("detector.{}", e.field),
+            value: e.value.to_string(),
+            reason: e.reason.clone(),
+        })?;
+    if request.pinned.len() != p.pin + 1 {
+        return Err(PlanError::Length {
+            field: "pinned".into(),
+            len: request.pinned.len(),
+            expected: format!("pin + 1 = {}", p.pin + 1),
+        });
+    }
+    for (i, &s) in request.pinned.iter().enumerate() {
+        if let Some(reason) = fault(s, Domain::Finite) {
+            return Err(invalid(format!("pinned[{i}]"), s, reason));
+        }
+        if i > 0 && s < request.pinned[i - 1] {
+            let reason = format!(
+                "is behind pinned[{}] = {} (pins go backwards)",
+                i - 1,
+                request.pinned[i - 1]
+            );
+            return Err(invalid(format!("pinned[{i}]"), s, &reason));
+        }
+    }
+    for (index, object) in request.objects.iter().enumerate() {
+        check_object(index, object, p.n)?;
+        if let Some(first) = request.objects[..index]
+            .iter()
+            .position(|o| o.id == object.id)
+        {
+            let reason = format!("repeats objects[{first}].id");
+            return Err(invalid(format!("objects[{index}].id"), object.id, &reason));
+        }
+    }
+    Ok(())
+}

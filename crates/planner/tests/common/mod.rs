@@ -1,0 +1,196 @@
+//! Helpers of the planner's integration tests: an independent checker of a returned plan
+//! against every constraint of its policy, recomputed from `planner.md` and the returned s.
+
+use phantasis_model::{ObjectPrediction, PlanRequest, PlanResult, Policy};
+
+/// The lower bound `mean_i - k·std_i` of an object, m.
+pub fn lo(request: &PlanRequest, o: &ObjectPrediction, i: usize) -> f64 {
+    o.mean[i] - request.params.truncation_k * o.std[i]
+}
+
+fn present(o: &ObjectPrediction, i: usize) -> bool {
+    o.present.as_ref().is_none_or(|p| p[i])
+}
+
+/// Which objects each branch treats as real (with the first gap index) and which the plan
+/// considers, from the policy table of planner.md.
+pub struct Expected {
+    pub names: Vec<&'static str>,
+    pub real: Vec<Vec<(usize, usize)>>,
+    pub considered: Vec<usize>,
+}
+
+pub fn expected(request: &PlanRequest) -> Expected {
+    let p = &request.params;
+    let (n, pin) = (p.n, p.pin);
+    let relevant: Vec<usize> = (0..request.objects.len())
+        .filter(|&k| (pin + 1..n).any(|i| present(&request.objects[k], i)))
+        .collect();
+    let confirmed: Vec<usize> = relevant
+        .iter()
+        .copied()
+        .filter(|&k| request.objects[k].existence >= p.p_confirm)
+        .collect();
+    let uncertain: Vec<usize> = relevant
+        .iter()
+        .copied()
+        .filter(|&k| request.objects[k].existence < p.p_confirm)
+        .collect();
+    let mut critical = None;
+    let mut best = (f64::INFINITY, u64::MAX);
+    for &k in &uncertain {
+        let o = &request.objects[k];
+        let first = (pin..n).find(|&i| present(o, i)).unwrap_or(pin);
+        let key = (lo(request, o, first), o.id);
+        if key.0 < best.0 || (key.0 == best.0 && key.1 < best.1) {
+            best = key;
+            critical = Some(k);
+        }
+    }
+    let all = |ks: &[usize]| ks.iter().map(|&k| (k, pin + 1)).collect::<Vec<_>>();
+    match request.policy {
+        Policy::A => Expected {
+            names: vec!["A"],
+            real: vec![all(&confirmed)],
+            considered: confirmed,
+        },
+        Policy::B => Expected {
+            names: vec!["B"],
+            real: vec![all(&relevant)],
+            considered: relevant,
+        },
+        Policy::C => match critical {
+            None => Expected {
+                names: vec!["A"],
+                real: vec![all(&confirmed)],
+                considered: relevant,
+            },
+            Some(c) => {
+                let mut b = all(&confirmed);
+                b.push((c, 2 * pin + 1));
+                Expected {
+                    names: vec!["A", "B"],
+                    real: vec![all(&confirmed), b],
+                    considered: relevant,
+                }
+            }
+        },
+        Policy::Z => Expected {
+            names: vec!["Z"],
+            real: vec![Vec::new()],
+            considered: Vec::new(),
+        },
+    }
+}
+
+/// Tolerance of a row with right-hand side `rhs`, relative to the last pin `origin`.
+fn tol(rhs: f64, origin: f64) -> f64 {
+    1e-6 * (1.0 + (rhs - origin).abs())
+}
+
+/// Checks a result: a solved plan satisfies every constraint of its policy to 1e-6
+/// (relative); a plan Z carries its reason and starts from the pins.
+pub fn check(request: &PlanRequest, result: &PlanResult) -> Result<(), String> {
+    let p = &request.params;
+    let (n, pin, ts) = (p.n, p.pin, p.ts);
+    let origin = request.pinned[pin];
+    for b in &result.branches {
+        if b.s.len() != n || b.s[..=pin] != request.pinned[..] {
+            return Err(format!("branch {} does not start from the pins", b.name));
+        }
+        for i in 0..n - 1 {
+            let v = (b.s[i + 1] - b.s[i]) / ts;
+            if (b.v[i] - v).abs() > 1e-6 * (1.0 + v.abs()) {
+                return Err(format!(
+                    "branch {} v[{i}] is not the forward difference",
+                    b.name
+                ));
+            }
+        }
+    }
+    if result.policy == Policy::Z {
+        if request.policy != Policy::Z {
+            let reason = result.fallback.as_deref().unwrap_or("");
+            if reason.is_empty() || result.status != reason {
+                return Err("plan Z without its reason".into());
+            }
+        }
+        let z = &result.branches[0];
+        if z.name != "Z" || result.branches.len() != 1 {
+            return Err("plan Z must be one branch named Z".into());
+        }
+        if z.v[pin..].iter().any(|&v| v < -1e-9) || z.a[pin..].iter().any(|&a| a < -p.b_safe - 1e-6)
+        {
+            return Err("plan Z goes backwards or brakes beyond b_safe".into());
+        }
+        return Ok(());
+    }
+    if result.status != "solved" || result.fallback.is_some() || result.policy != request.policy {
+        return Err(format!(
+            "status {} / fallback {:?}",
+            result.status, result.fallback
+        ));
+    }
+    let e = expected(request);
+    let names: Vec<&str> = result.branches.iter().map(|b| b.name.as_str()).collect();
+    if names != e.names {
+        return Err(format!("branches {names:?}, expected {:?}", e.names));
+    }
+    if names.len() == 2 && result.branches[0].s[..=2 * pin] != result.branches[1].s[..=2 * pin] {
+        return Err("the shared segment differs between the branches".into());
+    }
+    for (bi, b) in result.branches.iter().enumerate() {
+        let s = &b.s;
+        let v = |i: usize| (s[i + 1] - s[i]) / ts;
+        for i in pin..n - 1 {
+            if v(i) > p.v_max + 1e-6 * (1.0 + p.v_max) || v(i) < -1e-6 {
+                return Err(format!(
+                    "branch {} v_{i} = {} outside [0, v_max]",
+                    b.name,
+                    v(i)
+                ));
+            }
+        }
+        for i in pin - 1..n - 2 {
+            let a = (s[i + 2] - 2.0 * s[i + 1] + s[i]) / (ts * ts);
+            if a > p.a_max + 1e-6 * (1.0 + p.a_max) || a < p.a_min - 1e-6 * (1.0 - p.a_min) {
+                return Err(format!(
+                    "branch {} a_{i} = {a} outside [a_min, a_max]",
+                    b.name
+                ));
+            }
+        }
+        for &(k, from) in &e.real[bi] {
+            let o = &request.objects[k];
+            for i in from..n {
+                if !present(o, i) {
+                    continue;
+                }
+                let vi = if i + 1 < n { v(i) } else { v(n - 2) };
+                let rhs = lo(request, o, i) - p.d0;
+                let lhs = s[i] + p.time_gap * vi;
+                if lhs > rhs + tol(rhs, origin) {
+                    return Err(format!(
+                        "branch {} gap to {} at {i}: {lhs} > {rhs}",
+                        b.name, o.id
+                    ));
+                }
+            }
+        }
+        for &k in &e.considered {
+            let o = &request.objects[k];
+            for i in pin..2 * pin {
+                if !present(o, i) {
+                    continue;
+                }
+                let u = o.speed[i].max(0.0);
+                let rhs = lo(request, o, i) + u * u / (2.0 * p.b_obj) - p.d0;
+                let lhs = s[i] + p.t_react * v(i) + v(i) * v(i) / (2.0 * p.b_safe);
+                if lhs > rhs + tol(rhs, origin) {
+                    return Err(format!("plan-Z row to {} at {i}: {lhs} > {rhs}", o.id));
+                }
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,342 @@
+//! One closed-loop episode: the one visible loop of the project.
+//!
+//! ```text
+//! for every dt (integer µs):
+//!     every sensor cycle:      detect (per-cycle sensor stream), track
+//!     every replanning period: plan k from the object list at t0 = k·P·ts,
+//!                              active on (t0 + P·ts, t0 + 2P·ts],
+//!                              pinned to plan k-1's points P..2P (rebuilt from the measured
+//!                              state when the ego deviates by more than the tolerance)
+//!     controller follows the active plan; vehicle steps; collision check
+//! ```
+//!
+//! The loop yields frames; metrics are computed from them afterwards (`metrics`). The
+//! planner consumes no randomness, so plans A, B and C on one seed see the same world and the
+//! same detector draws.
+
+use phantasis_model::time::micros_to_secs;
+use phantasis_model::{
+    EgoState, Micros, ObjectScript, Origin, PhantomSource, PlanRequest, Policy, SensorPose, Track,
+    TruthObject,
+};
+use phantasis_planner::{initial_pins, Workspace};
+use phantasis_scenario::Instance;
+use phantasis_sensor::{predict_objects, Detector, Tracker};
+use phantasis_sim::{
+    boxes_overlap, ego_box, front_bumper, front_s, object_path_state, object_plane_state,
+    phantom_plane_state, ConstantSpeedReference, Controller, LongitudinalReference, PlanReference,
+    ReferencePath,
+};
+
+use crate::error::RunError;
+use crate::frame::{Collision, Episode, Frame, ObjectFrame, PlanRecord, SensorRecord};
+use crate::seeds::{rng, Stream};
+
+/// Who drives the ego.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Driver {
+    /// No planner: the ego holds its desired speed (the `sim` and `sense` commands).
+    Free,
+    /// The planner with this policy, in closed loop.
+    Planner(Policy),
+}
+
+/// The reference the controller tracks, and from when.
+struct Active {
+    from_us: Micros,
+    reference: PlanReference,
+}
+
+/// Runs one episode of `instance` with `driver`; the sensor's draws come from `seed`.
+/// `workspace` is the planner's reusable scratch (it only caches).
+pub fn episode(
+    instance: &Instance,
+    driver: Driver,
+    seed: u64,
+    workspace: &mut Workspace,
+) -> Result<Episode, RunError> {
+    let path = ReferencePath::new(&instance.path)?;
+    let vehicle = &instance.vehicle;
+    let timing = instance.timing;
+    let params = &instance.planner;
+    let controller = Controller::new(instance.controller.clone(), vehicle.clone())?;
+    let detector = Detector::new(&instance.sensor)?;
+    let mut tracker = Tracker::new(&instance.tracker, &instance.sensor)?;
+    let dt_s = micros_to_secs(timing.dt_us);
+
+    let mut ego = initial_state(instance, &path);
+    let free_reference = ConstantSpeedReference {
+        t0_s: 0.0,
+        s0_m: 0.0,
+        v_mps: instance.desired_speed_mps,
+    };
+    let mut pending: Vec<Active> = Vec::new();
+    let mut active: Option<Active> = None;
+    let mut last_plan: Option<Vec<f64>> = None;
+
+    let mut frames = Vec::with_capacity((timing.duration_us / timing.dt_us + 1) as usize);
+    let mut sensor_records = Vec::new();
+    let mut plans = Vec::new();
+    let mut collision = None;
+
+    let mut t_us: Micros = 0;
+    loop {
+        let t_s = micros_to_secs(t_us);
+        let ego_s = front_s(&ego, vehicle, &path);
+        let objects = real_objects(&instance.objects, t_s, &path, instance.lane_width_m);
+
+        if let Some(hit) = first_overlap(&ego, vehicle, &instance.objects, t_s, &path) {
+            collision = Some(Collision {
+                t_us,
+                object_id: hit.0,
+                relative_speed_mps: hit.1,
+            });
+        }
+
+        if t_us % timing.sensor_cycle_us == 0 {
+            let pose = sensor_pose(&ego, vehicle);
+            let truths = truths(instance, t_s, &path);
+            let cycle = (t_us / timing.sensor_cycle_us) as u64;
+            let detections = detector.observe(pose, &truths, &mut rng(seed, Stream::Sensor, cycle));
+            tracker.update(t_us, &detections, &|x, y| detector.in_view(pose, x, y))?;
+            sensor_records.push(SensorRecord {
+                t_us,
+                pose,
+                detections,
+                tracks: tracker.tracks().to_vec(),
+            });
+        }
+
+        if let (Driver::Planner(policy), true) = (
+            driver,
+            t_us % timing.replan_us == 0 && t_us < timing.duration_us,
+        ) {
+            let record = replan(ReplanInput {
+                instance,
+                policy,
+                t_us,
+                ego: &ego,
+                ego_s,
+                tracks: tracker.tracks(),
+                previous: last_plan.as_deref(),
+                path: &path,
+                assumed: *tracker.assumed_rates(),
+                workspace,
+            })?;
+            let s = record.result.branches[0].s.clone();
+            if active.is_none() {
+                // Until the first plan takes over, the ego follows its pins.
+                let pins = record.result.branches[0].s[..=params.pin].to_vec();
+                active = Some(Active {
+                    from_us: 0,
+                    reference: PlanReference::new(t_s, params.ts, pins)?,
+                });
+            }
+            pending.push(Active {
+                from_us: record.active_from_us,
+                reference: PlanReference::new(t_s, params.ts, s.clone())?,
+            });
+            last_plan = Some(s);
+            plans.push(record);
+        }
+        while pending.first().is_some_and(|p| p.from_us <= t_us) {
+            active = Some(pending.remove(0));
+        }
+
+        frames.push(Frame {
+            t_us,
+            ego,
+            ego_front_s: ego_s,
+            accel_cmd_mps2: 0.0,
+            objects,
+        });
+        if collision.is_some() || t_us >= timing.duration_us {
+            break;
+        }
+
+        let reference: &dyn LongitudinalReference = match &active {
+            Some(a) => &a.reference,
+            None => &free_reference,
+        };
+        let control = controller.command(&ego, &path, reference, t_s)?;
+        if let Some(last) = frames.last_mut() {
+            last.accel_cmd_mps2 = control.accel_cmd_mps2;
+        }
+        ego = phantasis_sim::step(&ego, &control, vehicle, dt_s)?;
+        t_us += timing.dt_us;
+    }
+
+    Ok(Episode {
+        policy: match driver {
+            Driver::Free => None,
+            Driver::Planner(p) => Some(p),
+        },
+        dt_s,
+        v_ref_mps: instance.desired_speed_mps,
+        wheelbase_m: vehicle.wheelbase_m,
+        suspect_real: instance.suspect.real,
+        suspect_origin: if instance.suspect.real {
+            Origin::Real(instance.suspect.id)
+        } else {
+            Origin::Phantom(instance.suspect.id)
+        },
+        frames,
+        sensor: sensor_records,
+        plans,
+        collision,
+    })
+}
+
+/// The ego at t = 0: front bumper at the path's start, heading along it, steering for its
+/// curvature, at the initial speed.
+fn initial_state(instance: &Instance, path: &ReferencePath) -> EgoState {
+    let back = -instance.vehicle.rear_axle_to_front_m;
+    let (x, y) = path.point(back);
+    let steer = (instance.vehicle.wheelbase_m * path.curvature(0.0)).atan();
+    EgoState {
+        x,
+        y,
+        yaw: path.heading(0.0),
+        v: instance.initial_speed_mps,
+        a: 0.0,
+        steer,
+    }
+}
+
+fn sensor_pose(ego: &EgoState, vehicle: &phantasis_model::VehicleParams) -> SensorPose {
+    let (x, y) = front_bumper(ego, vehicle);
+    SensorPose {
+        x,
+        y,
+        heading: ego.yaw,
+    }
+}
+
+/// The real objects in the world at `t_s`, with what the metrics need.
+fn real_objects(
+    scripts: &[ObjectScript],
+    t_s: f64,
+    path: &ReferencePath,
+    lane_width_m: f64,
+) -> Vec<ObjectFrame> {
+    scripts
+        .iter()
+        .filter_map(|script| {
+            let state = object_path_state(script, t_s)?;
+            let plane = object_plane_state(script, t_s, path)?;
+            Some(ObjectFrame {
+                id: script.id,
+                bbox: plane.bbox,
+                rear_s: state.s_m - 0.5 * script.length_m,
+                speed_along_mps: state.speed_along_mps,
+                in_lane: state.d_m.abs() < 0.5 * (lane_width_m + script.width_m),
+            })
+        })
+        .collect()
+}
+
+/// The first real object the ego overlaps at `t_s`: (id, relative speed m/s).
+fn first_overlap(
+    ego: &EgoState,
+    vehicle: &phantasis_model::VehicleParams,
+    scripts: &[ObjectScript],
+    t_s: f64,
+    path: &ReferencePath,
+) -> Option<(u32, f64)> {
+    let ego_bbox = ego_box(ego, vehicle);
+    scripts.iter().find_map(|script| {
+        let plane = object_plane_state(script, t_s, path)?;
+        boxes_overlap(&ego_bbox, &plane.bbox).then(|| {
+            let (evx, evy) = (ego.v * ego.yaw.cos(), ego.v * ego.yaw.sin());
+            (script.id, (evx - plane.vx_mps).hypot(evy - plane.vy_mps))
+        })
+    })
+}
+
+/// What the detector may report at `t_s`: the real objects in the world and the active
+/// phantom sources, in a fixed order (objects, then phantoms, each in file order).
+fn truths(instance: &Instance, t_s: f64, path: &ReferencePath) -> Vec<TruthObject> {
+    let real = instance.objects.iter().filter_map(|o| {
+        object_plane_state(o, t_s, path)
+            .map(|p| truth(Origin::Real(o.id), &p, o.length_m, o.width_m))
+    });
+    let ghosts = instance.phantoms.iter().filter_map(|g: &PhantomSource| {
+        phantom_plane_state(g, t_s, path)
+            .map(|p| truth(Origin::Phantom(g.id), &p, g.length_m, g.width_m))
+    });
+    real.chain(ghosts).collect()
+}
+
+fn truth(origin: Origin, p: &phantasis_sim::PlaneState, length: f64, width: f64) -> TruthObject {
+    TruthObject {
+        origin,
+        x: p.bbox.x,
+        y: p.bbox.y,
+        vx: p.vx_mps,
+        vy: p.vy_mps,
+        length,
+        width,
+        heading: p.bbox.yaw,
+    }
+}
+
+struct ReplanInput<'a> {
+    instance: &'a Instance,
+    policy: Policy,
+    t_us: Micros,
+    ego: &'a EgoState,
+    ego_s: f64,
+    tracks: &'a [Track],
+    previous: Option<&'a [f64]>,
+    path: &'a ReferencePath,
+    assumed: phantasis_model::DetectorRates,
+    workspace: &'a mut Workspace,
+}
+
+/// Plan k at t0 = `t_us`: pins from the previous plan's points P..2P, or from the measured
+/// state for the first plan and whenever the ego deviates beyond `reinit_tolerance`.
+fn replan(input: ReplanInput<'_>) -> Result<PlanRecord, RunError> {
+    let params = &input.instance.planner;
+    let p = params.pin;
+    let carried = input.previous.map(|s| s[p..=2 * p].to_vec());
+    let (pinned, pins_rebuilt) = match carried {
+        Some(pins) if (pins[0] - input.ego_s).abs() <= params.reinit_tolerance => (pins, false),
+        carried => (
+            initial_pins(input.ego_s, input.ego.v, input.ego.a, params),
+            carried.is_some(),
+        ),
+    };
+    let objects = predict_objects(
+        input.tracks,
+        input.path,
+        input.ego_s,
+        input.instance.lane_width_m,
+        params,
+        input.instance.tracker.speed_std_mps,
+    );
+    let request = PlanRequest {
+        params: params.clone(),
+        detector: input.assumed,
+        policy: input.policy,
+        pinned,
+        objects,
+    };
+    let result = phantasis_planner::plan(&request, input.workspace)?;
+    Ok(PlanRecord {
+        t0_us: input.t_us,
+        active_from_us: input.t_us + input.instance.timing.replan_us,
+        pins_rebuilt,
+        objects: request.objects,
+        result,
+    })
+}
+
+/// The track of the suspect in one sensor record (by ground-truth origin: for logs, teaching
+/// displays and metrics only, never for the loop).
+pub fn suspect_track<'a>(record: &'a SensorRecord, suspect: Origin) -> Option<&'a Track> {
+    record
+        .tracks
+        .iter()
+        .filter(|t| t.origin == suspect)
+        .max_by(|a, b| a.existence.total_cmp(&b.existence))
+}

@@ -1,0 +1,15 @@
+//! The runner's error type.
+
+/// What can stop an episode or a batch of them.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The simulator rejected a setting or a state.
+    #[error("simulator: {0}")]
+    Sim(#[from] phantasis_sim::SimError),
+    /// The sensor or tracker rejected a setting or a detection.
+    #[error("sensor: {0}")]
+    Sensor(#[from] phantasis_sensor::SensorError),
+    /// The planner rejected a request (a malformed request is a fault, not an outcome).
+    #[error("planner: {0}")]
+    Plan(#[from] phantasis_planner::PlanError),
+}

@@ -1,0 +1,271 @@
+//! The phantom-injecting detector of `world.md`.
+//!
+//! Each sensor cycle, inside the field of view (a circular sector of radius `range_m` and
+//! half opening angle `half_angle_deg` around the sensor's heading):
+//!
+//! - a `Real` truth is reported with probability `tp` and missed with `fn = 1 - tp`;
+//! - a `Phantom` truth (an active phantom source) is reported with probability `fp` and not
+//!   reported with `tn = 1 - fp`;
+//! - a Poisson number (mean `clutter_mean`) of clutter detections appears at places uniform
+//!   over the *area* of the sector: radius `r = range · √u₁`, angle
+//!   `heading + (2u₂ - 1) · half_angle` (the density of `r` is `2r/range²`).
+//!
+//! A reported truth's position and velocity carry independent Gaussian noise
+//! (`pos_noise_m` per axis, `vel_noise_mps` per axis); its box (length, width, heading) is
+//! reported without noise. A clutter detection is a stationary ghost: its measured velocity
+//! is velocity noise only, its box is [`CLUTTER_LENGTH_M`] × [`CLUTTER_WIDTH_M`] along the
+//! sensor's heading.
+//!
+//! # Order of the random draws (fixed, for reproducibility)
+//!
+//! Per call of [`Detector::observe`]:
+//!
+//! 1. for every truth, in the order given, whether or not it is in view: one uniform
+//!    `u ∈ [0, 1)` (reported iff in view and `u < rate`), then four standard normals, the
+//!    noise of x, y, vx, vy (in that order);
+//! 2. the clutter count, one Poisson draw (no draw when `clutter_mean = 0`);
+//! 3. for every clutter detection: two uniforms `u₁, u₂` (radius, angle), then two standard
+//!    normals (noise of vx, vy).
+//!
+//! Drawing for every truth regardless of the field of view keeps the random stream aligned
+//! when a different ego motion changes what is in view: plans compared on the same seed see
+//! the same detector draws (common random numbers).
+
+use phantasis_model::{Detection, Origin, SensorPose, SensorSettings, TruthObject};
+use rand::Rng;
+use rand_distr::{Distribution, Poisson, StandardNormal};
+
+use crate::error::{check_positive, check_range, SensorError};
+
+/// Length of a clutter detection's reported box, m.
+pub const CLUTTER_LENGTH_M: f64 = 1.0;
+/// Width of a clutter detection's reported box, m.
+pub const CLUTTER_WIDTH_M: f64 = 1.0;
+/// Largest accepted `clutter_mean`, detections per cycle (beyond it a cycle's list would be
+/// a memory hazard rather than a sensor model).
+pub const MAX_CLUTTER_MEAN: f64 = 1.0e4;
+
+/// The detector: validated settings and the clutter distribution.
+#[derive(Debug, Clone)]
+pub struct Detector {
+    settings: SensorSettings,
+    half_angle_rad: f64,
+    clutter: Option<Poisson<f64>>,
+}
+
+impl Detector {
+    /// Validates the settings and builds the detector.
+    ///
+    /// Rejects rates that are not probabilities or disagree (`DetectorRates::validate`), a
+    /// range or cycle that is not positive, a half-angle outside (0°, 180°], negative noise,
+    /// and a clutter mean outside [0, [`MAX_CLUTTER_MEAN`]].
+    pub fn new(settings: &SensorSettings) -> Result<Detector, SensorError> {
+        settings
+            .rates
+            .validate()
+            .map_err(|source| SensorError::Rates {
+                which: "sensor.rates",
+                source,
+            })?;
+        check_positive("sensor.cycle_s", settings.cycle_s)?;
+        check_positive("sensor.range_m", settings.range_m)?;
+        if !(settings.half_angle_deg.is_finite()
+            && settings.half_angle_deg > 0.0
+            && settings.half_angle_deg <= 180.0)
+        {
+            return Err(SensorError::Setting {
+                field: "sensor.half_angle_deg",
+                value: settings.half_angle_deg,
+                reason: "is outside (0, 180]",
+            });
+        }
+        check_range(
+            "sensor.clutter_mean",
+            settings.clutter_mean,
+            0.0,
+            MAX_CLUTTER_MEAN,
+            "is outside [0, 10000]",
+        )?;
+        check_range(
+            "sensor.pos_noise_m",
+            settings.pos_noise_m,
+            0.0,
+            f64::MAX,
+            "is negative",
+        )?;
+        check_range(
+            "sensor.vel_noise_mps",
+            settings.vel_noise_mps,
+            0.0,
+            f64::MAX,
+            "is negative",
+        )?;
+        let clutter = if settings.clutter_mean > 0.0 {
+            let poisson =
+                Poisson::new(settings.clutter_mean).map_err(|_| SensorError::Setting {
+                    field: "sensor.clutter_mean",
+                    value: settings.clutter_mean,
+                    reason: "is not a valid Poisson mean",
+                })?;
+            Some(poisson)
+        } else {
+            None
+        };
+        Ok(Detector {
+            settings: settings.clone(),
+            half_angle_rad: settings.half_angle_deg.to_radians(),
+            clutter,
+        })
+    }
+
+    /// The validated settings.
+    pub fn settings(&self) -> &SensorSettings {
+        &self.settings
+    }
+
+    /// Whether the point (x, y), m, is in the field of view of a sensor at `pose`: within
+    /// `range_m` of it and at most `half_angle_deg` off its heading (boundaries included; the
+    /// sensor's own position counts as in view). A non-finite point is never in view.
+    pub fn in_view(&self, pose: SensorPose, x: f64, y: f64) -> bool {
+        let (dx, dy) = (x - pose.x, y - pose.y);
+        let r = dx.hypot(dy);
+        if r.is_nan() || r > self.settings.range_m {
+            return false;
+        }
+        if r == 0.0 {
+            return true;
+        }
+        // The bearing in the sensor frame: rotate (dx, dy) by -heading.
+        let (sin_h, cos_h) = pose.heading.sin_cos();
+        let forward = cos_h * dx + sin_h * dy;
+        let left = -sin_h * dx + cos_h * dy;
+        left.atan2(forward).abs() <= self.half_angle_rad
+    }
+
+    /// One sensor cycle: the detections of the given truths (real objects in the world and
+    /// active phantom sources) and the clutter, for a sensor at `pose`.
+    ///
+    /// Detections come in the order of the truths, then the clutter. The random draws follow
+    /// the fixed order of the module documentation.
+    pub fn observe<R: Rng + ?Sized>(
+        &self,
+        pose: SensorPose,
+        truths: &[TruthObject],
+        rng: &mut R,
+    ) -> Vec<Detection> {
+        let s = &self.settings;
+        let mut out = Vec::with_capacity(truths.len());
+        for truth in truths {
+            let u: f64 = rng.random();
+            let noise: [f64; 4] = std::array::from_fn(|_| rng.sample(StandardNormal));
+            let rate = match truth.origin {
+                Origin::Real(_) => s.rates.tp,
+                Origin::Phantom(_) | Origin::Clutter => s.rates.fp,
+            };
+            if u < rate && self.in_view(pose, truth.x, truth.y) {
+                out.push(Detection {
+                    x: truth.x + s.pos_noise_m * noise[0],
+                    y: truth.y + s.pos_noise_m * noise[1],
+                    vx: truth.vx + s.vel_noise_mps * noise[2],
+                    vy: truth.vy + s.vel_noise_mps * noise[3],
+                    length: truth.length,
+                    width: truth.width,
+                    heading: truth.heading,
+                    origin: truth.origin,
+                });
+            }
+        }
+        let count = self
+            .clutter
+            .map_or(0, |poisson| poisson.sample(rng) as usize);
+        out.reserve(count);
+        for _ in 0..count {
+            let u_r: f64 = rng.random();
+            let u_a: f64 = rng.random();
+            let noise_vx: f64 = rng.sample(StandardNormal);
+            let noise_vy: f64 = rng.sample(StandardNormal);
+            let r = s.range_m * u_r.sqrt();
+            let bearing = pose.heading + (2.0 * u_a - 1.0) * self.half_angle_rad;
+            let (sin_b, cos_b) = bearing.sin_cos();
+            out.push(Detection {
+                x: pose.x + r * cos_b,
+                y: pose.y + r * sin_b,
+                vx: s.vel_noise_mps * noise_vx,
+                vy: s.vel_noise_mps * noise_vy,
+                length: CLUTTER_LENGTH_M,
+                width: CLUTTER_WIDTH_M,
+                heading: pose.heading,
+                origin: Origin::Clutter,
+            });
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use phantasis_model::DetectorRates;
+
+    #[test]
+    fn inconsistent_or_out_of_range_settings_are_rejected() {
+        let rates = DetectorRates {
+            tp: 0.9,
+            fp: 0.2,
+            tn: Some(0.7),
+            fn_: None,
+        };
+        let err = Detector::new(&SensorSettings {
+            rates,
+            ..SensorSettings::default()
+        })
+        .unwrap_err();
+        assert!(
+            matches!(&err, SensorError::Rates { which: "sensor.rates", source } if source.field == "tn")
+        );
+        assert!(err.to_string().starts_with("sensor.rates.tn = 0.7"));
+        let field_of = |s: SensorSettings| match Detector::new(&s) {
+            Err(SensorError::Setting { field, .. }) => field,
+            other => panic!("expected a setting error, got {other:?}"),
+        };
+        let wide = SensorSettings {
+            half_angle_deg: 190.0,
+            ..SensorSettings::default()
+        };
+        assert_eq!(field_of(wide), "sensor.half_angle_deg");
+        let nan = SensorSettings {
+            clutter_mean: f64::NAN,
+            ..SensorSettings::default()
+        };
+        assert_eq!(field_of(nan), "sensor.clutter_mean");
+        let short = SensorSettings {
+            range_m: 0.0,
+            ..SensorSettings::default()
+        };
+        assert_eq!(field_of(short), "sensor.range_m");
+    }
+
+    #[test]
+    fn field_of_view_follows_the_heading() {
+        let d = Detector::new(&SensorSettings::default()).unwrap();
+        // Sensor at (10, 5) looking along +y: range 80 m, half-angle 60 degrees.
+        let pose = SensorPose {
+            x: 10.0,
+            y: 5.0,
+            heading: std::f64::consts::FRAC_PI_2,
+        };
+        assert!(d.in_view(pose, 10.0, 84.9));
+        assert!(!d.in_view(pose, 10.0, 85.1));
+        // 59 and 61 degrees off the heading at 50 m.
+        let at = |deg: f64| {
+            let b = std::f64::consts::FRAC_PI_2 + deg.to_radians();
+            (10.0 + 50.0 * b.cos(), 5.0 + 50.0 * b.sin())
+        };
+        for (deg, expected) in [(59.0, true), (-59.0, true), (61.0, false), (-61.0, false)] {
+            let (x, y) = at(deg);
+            assert_eq!(d.in_view(pose, x, y), expected, "{deg} degrees");
+        }
+        assert!(!d.in_view(pose, 10.0, -5.0));
+        assert!(!d.in_view(pose, f64::NAN, 20.0));
+    }
+}
