@@ -4,6 +4,9 @@
 //!
 //! `cargo bench -p phantasis-planner --bench plan`
 
+// criterion_group! generates an undocumented public function.
+#![allow(missing_docs)]
+
 use criterion::{criterion_group, criterion_main, Criterion};
 use phantasis_model::{DetectorRates, ObjectPrediction, PlanRequest, PlannerParams, Policy};
 use phantasis_planner::{initial_pins, plan, Workspace};

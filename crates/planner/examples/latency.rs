@@ -2,8 +2,9 @@
 //! ts = 0.1 s, one uncertain and one confirmed object) for plans A, B and C, with a
 //! persistent workspace and with a fresh one per call, and prints p50/p99 in µs.
 //!
-//! `cargo run --release -p phantasis-planner --example latency [replans] [policies]`
-//! `[persistent,fresh]` (policies as letters, default `CAB`; workspace modes, default both).
+//! `cargo run --release -p phantasis-planner --example latency [REPLANS] [POLICIES] [MODES]`:
+//! REPLANS defaults to 5000, POLICIES are letters (default `CAB`), MODES is `persistent`,
+//! `fresh` or both comma-separated (the default). This is a measurement, not a test.
 
 use std::time::Instant;
 

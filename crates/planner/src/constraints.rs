@@ -88,8 +88,11 @@ impl Constraints {
         self.cones.clear();
     }
 
-    fn push(&mut self, lin: Lin, upper: f64, kind: Kind, at: (usize, usize), first_col: usize) {
-        if lin.len > 0 && lin.touches_from(first_col) {
+    /// Adds a row with at least one free point; a later branch's row on shared points only
+    /// is left out, as branch 0 already has the identical row.
+    fn push(&mut self, layout: Layout, lin: Lin, upper: f64, kind: Kind, at: (usize, usize)) {
+        let first_own_col = if at.0 == 0 { 0 } else { layout.pin };
+        if lin.len > 0 && lin.touches_from(first_own_col) {
             self.rows.push(Row {
                 lin,
                 upper,
@@ -99,23 +102,21 @@ impl Constraints {
         }
     }
 
-    /// Speed and acceleration rows of one branch. Rows whose columns all lie below
-    /// `first_col` are left out (plan C's branch B shares them with branch A).
+    /// Speed and acceleration rows of one branch.
     pub fn kinematic(
         &mut self,
         layout: Layout,
         frame: &Frame,
         branch: usize,
         params: &PlannerParams,
-        first_col: usize,
     ) {
         let ts = params.ts;
         let (k1, k2) = (1.0 / ts, 1.0 / (ts * ts));
         for i in layout.pin..=layout.n - 2 {
             let v = Lin::new(layout, frame, branch, &[(i + 1, k1), (i, -k1)]);
-            self.push(v, params.v_max, Kind::SpeedMax, (branch, i), first_col);
+            self.push(layout, v, params.v_max, Kind::SpeedMax, (branch, i));
             let neg = Lin::new(layout, frame, branch, &[(i + 1, -k1), (i, k1)]);
-            self.push(neg, 0.0, Kind::SpeedMin, (branch, i), first_col);
+            self.push(layout, neg, 0.0, Kind::SpeedMin, (branch, i));
         }
         for i in layout.pin - 1..=layout.n - 3 {
             let a = Lin::new(
@@ -124,14 +125,14 @@ impl Constraints {
                 branch,
                 &[(i + 2, k2), (i + 1, -2.0 * k2), (i, k2)],
             );
-            self.push(a, params.a_max, Kind::AccelMax, (branch, i), first_col);
+            self.push(layout, a, params.a_max, Kind::AccelMax, (branch, i));
             let neg = Lin::new(
                 layout,
                 frame,
                 branch,
                 &[(i + 2, -k2), (i + 1, 2.0 * k2), (i, -k2)],
             );
-            self.push(neg, -params.a_min, Kind::AccelMin, (branch, i), first_col);
+            self.push(layout, neg, -params.a_min, Kind::AccelMin, (branch, i));
         }
     }
 
@@ -157,7 +158,7 @@ impl Constraints {
             };
             let lin = Lin::new(layout, frame, branch, &terms);
             let upper = lower_bound(object, i, params, frame) - params.d0;
-            self.push(lin, upper, Kind::Gap(object.id), (branch, i), 0);
+            self.push(layout, lin, upper, Kind::Gap(object.id), (branch, i));
         }
     }
 
@@ -221,7 +222,7 @@ impl Constraints {
         for row in &self.rows {
             let excess = row.lin.eval(x) - row.upper;
             let scale = 1.0 + row.lin.magnitude(x) + row.upper.abs();
-            if !(excess <= CHECK_TOL * scale) {
+            if excess.is_nan() || excess > CHECK_TOL * scale {
                 let (branch, i) = row.at;
                 return Some(format!(
                     "solution violates {:?} at index {i} of branch {} by {excess:.3e}",
@@ -233,7 +234,7 @@ impl Constraints {
             let [t, u1, u2] = cone.parts.map(|p| p.eval(x));
             let excess = u1.hypot(u2) - t;
             let scale = 1.0 + t.abs() + u1.hypot(u2);
-            if !(excess <= CHECK_TOL * scale) {
+            if excess.is_nan() || excess > CHECK_TOL * scale {
                 return Some(format!(
                     "solution violates {:?} at index {} by {excess:.3e}",
                     cone.kind, cone.index

@@ -214,17 +214,19 @@ mod tests {
         assemble(&pattern, &res, &mut nz, &mut q);
         // Dense symmetric P from the upper triangle.
         let m = layout.nvar();
-        let mut dense = vec![vec![0.0; m]; m];
+        let mut dense = vec![0.0; m * m];
         for c in 0..m {
-            for k in pattern.colptr[c]..pattern.colptr[c + 1] {
-                let r = pattern.rowval[k];
-                dense[r][c] = nz[k];
-                dense[c][r] = nz[k];
+            let entries = pattern.colptr[c]..pattern.colptr[c + 1];
+            for (&r, &value) in pattern.rowval[entries.clone()].iter().zip(&nz[entries]) {
+                dense[r * m + c] = value;
+                dense[c * m + r] = value;
             }
         }
         let x: Vec<f64> = (0..m).map(|i| 0.1 * (i as f64).sin()).collect();
         let quad: f64 = (0..m)
-            .map(|r| 0.5 * x[r] * (0..m).map(|c| dense[r][c] * x[c]).sum::<f64>() + q[r] * x[r])
+            .map(|r| {
+                0.5 * x[r] * (0..m).map(|c| dense[r * m + c] * x[c]).sum::<f64>() + q[r] * x[r]
+            })
             .sum();
         let zero = vec![0.0; m];
         let expect = objective(&res, &x) - objective(&res, &zero);

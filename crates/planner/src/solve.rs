@@ -53,7 +53,6 @@ pub(crate) struct Overrides {
 }
 
 /// The structure a cached solver was built for.
-#[derive(Debug, Clone, PartialEq)]
 struct Key {
     layout: Layout,
     rows: usize,
@@ -87,7 +86,7 @@ struct Scratch {
 
 /// Reusable scratch of the planner: one persistent clarabel solver per problem structure
 /// and the buffers the problem is built in. It only caches: [`plan`] returns the same
-/// result with a fresh or a reused workspace.
+/// result with a fresh or a reused workspace. It is `Send`; keep one per thread.
 #[derive(Default)]
 pub struct Workspace {
     cache: Vec<Cached>,
@@ -98,6 +97,12 @@ pub struct Workspace {
     #[cfg(test)]
     pub(crate) scp_trace: Vec<Vec<f64>>,
 }
+
+// A workspace moves to the thread that runs an episode.
+const _: fn() = || {
+    fn assert_send<T: Send>() {}
+    assert_send::<Workspace>();
+};
 
 impl std::fmt::Debug for Workspace {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -149,8 +154,7 @@ impl Workspace {
         s.risk.clear();
         for (branch, spec) in setup.branches.iter().enumerate() {
             cost::residuals(layout, frame, branch, params, spec.weight, &mut s.residuals);
-            let first_col = if branch == 0 { 0 } else { layout.pin };
-            s.cons.kinematic(layout, frame, branch, params, first_col);
+            s.cons.kinematic(layout, frame, branch, params);
         }
         for (branch, spec) in setup.branches.iter().enumerate() {
             for &(k, from) in &spec.real {
@@ -490,8 +494,12 @@ fn plan_valid(request: &PlanRequest, ws: &mut Workspace) -> PlanResult {
 /// solves it, and returns the plan, or plan Z with the reason of the fallback.
 ///
 /// Errors are malformed requests only; infeasible problems and failed solves are plan Z.
-/// `solve_time_us` is the wall-clock time of the whole call, the only non-deterministic
-/// field of the result.
+/// Fallback rules, in order: an object the policy considers already inside the pinned
+/// stopping distance; a solve that does not end `Solved` with the fast settings nor once
+/// more with clarabel's defaults; a solution that violates a row by more than 1e-6
+/// (relative). A requested plan Z is the brake profile with `fallback: None`, status
+/// "solved" and 0 iterations. `solve_time_us` is the wall-clock time of the whole call, the
+/// only non-deterministic field of the result.
 pub fn plan(request: &PlanRequest, workspace: &mut Workspace) -> Result<PlanResult, PlanError> {
     let start = Instant::now();
     validate(request)?;

@@ -5,6 +5,9 @@ use nalgebra::{DMatrix, DVector};
 use phantasis_model::{DetectorRates, ObjectPrediction, PlanRequest, PlannerParams, Policy};
 use phantasis_planner::{initial_pins, plan, Workspace};
 
+/// A weighted residual `Σ c · s_k - target`: (weight, [(k, c)], target).
+type Stencil = (f64, Vec<(usize, f64)>, f64);
+
 /// The cost of eq. (1) as a least-squares system `‖M z - c‖²` in the free points
 /// `z = s_{P+1..n-1}` (pins moved to the right-hand side).
 fn least_squares(params: &PlannerParams, pinned: &[f64]) -> (DMatrix<f64>, DVector<f64>) {
@@ -12,7 +15,7 @@ fn least_squares(params: &PlannerParams, pinned: &[f64]) -> (DMatrix<f64>, DVect
     let free = n - 1 - p;
     let mut rows: Vec<(Vec<f64>, f64)> = Vec::new();
     for i in 0..=n - 4 {
-        let stencils: [(f64, Vec<(usize, f64)>, f64); 3] = [
+        let stencils: [Stencil; 3] = [
             (
                 params.w_v,
                 vec![(i + 1, 1.0 / ts), (i, -1.0 / ts)],

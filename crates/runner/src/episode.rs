@@ -187,11 +187,11 @@ pub fn episode(
     })
 }
 
-/// The ego at t = 0: front bumper at the path's start, heading along it, steering for its
-/// curvature, at the initial speed.
+/// The ego at t = 0: rear axle at the path's start (so the front bumper is at arc length
+/// `rear_axle_to_front_m`, as the scenario format fixes), heading along the path, steering
+/// for its curvature, at the initial speed.
 fn initial_state(instance: &Instance, path: &ReferencePath) -> EgoState {
-    let back = -instance.vehicle.rear_axle_to_front_m;
-    let (x, y) = path.point(back);
+    let (x, y) = path.point(0.0);
     let steer = (instance.vehicle.wheelbase_m * path.curvature(0.0)).atan();
     EgoState {
         x,
@@ -298,7 +298,15 @@ struct ReplanInput<'a> {
 fn replan(input: ReplanInput<'_>) -> Result<PlanRecord, RunError> {
     let params = &input.instance.planner;
     let p = params.pin;
-    let carried = input.previous.map(|s| s[p..=2 * p].to_vec());
+    // The solver meets v >= 0 to round-off (1e-12 m); carried pins are made monotone so a
+    // standstill plan never hands the next request pins that go backwards.
+    let carried = input.previous.map(|s| {
+        let mut pins = s[p..=2 * p].to_vec();
+        for i in 1..pins.len() {
+            pins[i] = pins[i].max(pins[i - 1]);
+        }
+        pins
+    });
     let (pinned, pins_rebuilt) = match carried {
         Some(pins) if (pins[0] - input.ego_s).abs() <= params.reinit_tolerance => (pins, false),
         carried => (

@@ -12,4 +12,10 @@ pub enum RunError {
     /// The planner rejected a request (a malformed request is a fault, not an outcome).
     #[error("planner: {0}")]
     Plan(#[from] phantasis_planner::PlanError),
+    /// The MCAP log could not be written.
+    #[error("log: {0}")]
+    Log(#[from] phantasis_log::LogError),
+    /// The figure could not be drawn or written.
+    #[error("figure: {0}")]
+    Figure(String),
 }

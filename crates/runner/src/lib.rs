@@ -10,7 +10,9 @@
 
 pub mod episode;
 pub mod error;
+pub mod figure;
 pub mod frame;
+pub mod logging;
 pub mod metrics;
 pub mod seeds;
 

@@ -89,10 +89,17 @@ pub fn max_decel(frames: &[Frame]) -> f64 {
     frames.iter().fold(0.0, |m: f64, f| m.max(-f.ego.a))
 }
 
-/// Longitudinal jerk between consecutive frames, m/s³: `(a_{k+1} - a_k) / dt`.
+/// Longitudinal jerk between consecutive frames while the ego moves, m/s³:
+/// `(a_{k+1} - a_k) / dt` for every pair of frames with positive speed at both ends.
+///
+/// A step that starts or ends at standstill is left out: the vehicle model's speed clamp sets
+/// the acceleration to zero within one `dt` when the ego comes to rest, an artefact of the
+/// model (nuPlan smooths its signals for the same reason) that would otherwise dominate the
+/// jerk of every run that stops.
 pub fn jerks(frames: &[Frame], dt_s: f64) -> Vec<f64> {
     frames
         .windows(2)
+        .filter(|w| w[0].ego.v > 0.0 && w[1].ego.v > 0.0)
         .map(|w| (w[1].ego.a - w[0].ego.a) / dt_s)
         .collect()
 }
@@ -168,4 +175,119 @@ fn solve_times(episode: &Episode) -> (u64, u64) {
     }
     times.sort_unstable();
     (times[times.len() / 2], times[times.len() - 1])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frame::ObjectFrame;
+    use phantasis_model::{EgoState, OrientedBox};
+
+    fn frame(t_us: i64, s: f64, v: f64, a: f64, objects: Vec<ObjectFrame>) -> Frame {
+        let ego = EgoState {
+            x: s,
+            y: 0.0,
+            yaw: 0.0,
+            v,
+            a,
+            steer: 0.0,
+        };
+        Frame {
+            t_us,
+            ego,
+            ego_front_s: s,
+            accel_cmd_mps2: a,
+            objects,
+        }
+    }
+
+    fn object(rear_s: f64, speed: f64, in_lane: bool) -> ObjectFrame {
+        let bbox = OrientedBox {
+            x: rear_s + 2.0,
+            y: 0.0,
+            yaw: 0.0,
+            length: 4.0,
+            width: 1.8,
+        };
+        ObjectFrame {
+            id: 1,
+            bbox,
+            rear_s,
+            speed_along_mps: speed,
+            in_lane,
+        }
+    }
+
+    #[test]
+    fn jerk_and_decel_from_a_hand_made_profile() {
+        // a = 0, -1, -3, -3 (m/s²) every 0.1 s: jerks -10, -20, 0 m/s³; rms = sqrt(500/3).
+        let f: Vec<Frame> = [0.0, -1.0, -3.0, -3.0]
+            .iter()
+            .enumerate()
+            .map(|(i, a)| frame(i as i64 * 100_000, 0.0, 5.0, *a, vec![]))
+            .collect();
+        let j = jerks(&f, 0.1);
+        assert_eq!(j.len(), 3);
+        for (got, want) in j.iter().zip([-10.0, -20.0, 0.0]) {
+            assert!((got - want).abs() < 1e-12);
+        }
+        assert!((rms(&j) - (500.0f64 / 3.0).sqrt()).abs() < 1e-12);
+        assert_eq!(max_decel(&f), 3.0);
+    }
+
+    #[test]
+    fn the_stop_clamp_is_not_jerk() {
+        // Braking at -2 until rest, where the clamp sets a = 0 within one step.
+        let f = vec![
+            frame(0, 0.0, 0.02, -2.0, vec![]),
+            frame(10_000, 0.0, 0.0, 0.0, vec![]),
+        ];
+        assert!(jerks(&f, 0.01).is_empty());
+    }
+
+    #[test]
+    fn gap_and_ttc_against_hand_computed_values() {
+        // Ego at 10 m doing 8 m/s; in-lane object's rear at 30 m doing 3 m/s: gap 20, ttc 4.
+        // Later ego at 20 m, object rear at 26 m: gap 6, ttc 6 / 5 = 1.2. Out-of-lane ignored.
+        let f = vec![
+            frame(
+                0,
+                10.0,
+                8.0,
+                0.0,
+                vec![object(30.0, 3.0, true), object(12.0, 0.0, false)],
+            ),
+            frame(100_000, 20.0, 8.0, 0.0, vec![object(26.0, 3.0, true)]),
+        ];
+        assert!((min_gap(&f) - 6.0).abs() < 1e-12);
+        assert!((min_ttc(&f) - 1.2).abs() < 1e-12);
+        // An object pulling away never closes: ttc stays infinite.
+        let away = vec![frame(0, 10.0, 8.0, 0.0, vec![object(30.0, 9.0, true)])];
+        assert!(min_ttc(&away).is_infinite());
+    }
+
+    #[test]
+    fn time_lost_against_hand_computed_values() {
+        // 10 s at v_ref 10 m/s would cover 100 m; the ego covered 70 m: 3 s lost.
+        let f = vec![
+            frame(0, 5.0, 10.0, 0.0, vec![]),
+            frame(10_000_000, 75.0, 10.0, 0.0, vec![]),
+        ];
+        assert!((time_lost(&f, 10.0) - 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn comfort_bounds_are_nuplans() {
+        let ok = vec![
+            frame(0, 0.0, 5.0, -4.0, vec![]),
+            frame(10_000, 0.0, 5.0, -4.04, vec![]),
+        ];
+        assert!(comfort_ok(&ok, &jerks(&ok, 0.01), 2.7));
+        let harsh = vec![frame(0, 0.0, 5.0, -4.1, vec![])];
+        assert!(!comfort_ok(&harsh, &[], 2.7));
+        // 5 m/s with tan(δ) = 0.6 on a 2.7 m wheelbase: yaw rate 1.11 rad/s > 0.95.
+        let mut turning = frame(0, 0.0, 5.0, 0.0, vec![]);
+        turning.ego.steer = 0.6f64.atan();
+        assert!(!comfort_ok(&[turning], &[], 2.7));
+    }
 }

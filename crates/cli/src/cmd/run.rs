@@ -1,12 +1,13 @@
 //! `phantasis run FILE --plan A|B|C [--seed N] [--mcap out.mcap] [--json]`: one closed-loop
-//! episode; prints its metrics as a table (or JSON).
+//! episode; prints its metrics as a table (or JSON), and writes its MCAP log and path-time
+//! figure when asked.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use phantasis_runner::model::Policy;
 use phantasis_runner::planner::Workspace;
-use phantasis_runner::{draw_instance, episode, metrics, Driver};
+use phantasis_runner::{draw_instance, episode, figure, logging, metrics, Driver};
 
 /// Arguments of `phantasis run`.
 #[derive(Debug, clap::Args)]
@@ -22,6 +23,12 @@ pub struct Args {
     /// Print the metrics as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Write the episode as an MCAP log (opens in Foxglove and Lichtblick).
+    #[arg(long, value_name = "OUT.mcap")]
+    pub mcap: Option<PathBuf>,
+    /// Write the path-time figure (SVG) of the run.
+    #[arg(long, value_name = "OUT.svg")]
+    pub plot: Option<PathBuf>,
 }
 
 fn parse_plan(s: &str) -> Result<Policy, String> {
@@ -42,6 +49,25 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         &mut Workspace::default(),
     )?;
     let m = metrics::compute(&record);
+    if let Some(path) = &args.mcap {
+        logging::write_mcap(
+            path,
+            logging::RunId {
+                scenario: &scenario,
+                seed: args.seed,
+            },
+            &instance,
+            &record,
+        )?;
+    }
+    if let Some(path) = &args.plot {
+        figure::path_time_svg(
+            &record,
+            instance.planner.truncation_k,
+            instance.planner.ts,
+            path,
+        )?;
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&m)?);
     } else {

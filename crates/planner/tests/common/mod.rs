@@ -162,13 +162,13 @@ pub fn check(request: &PlanRequest, result: &PlanResult) -> Result<(), String> {
         }
         for &(k, from) in &e.real[bi] {
             let o = &request.objects[k];
-            for i in from..n {
+            for (i, &si) in s.iter().enumerate().skip(from) {
                 if !present(o, i) {
                     continue;
                 }
                 let vi = if i + 1 < n { v(i) } else { v(n - 2) };
                 let rhs = lo(request, o, i) - p.d0;
-                let lhs = s[i] + p.time_gap * vi;
+                let lhs = si + p.time_gap * vi;
                 if lhs > rhs + tol(rhs, origin) {
                     return Err(format!(
                         "branch {} gap to {} at {i}: {lhs} > {rhs}",
@@ -179,13 +179,13 @@ pub fn check(request: &PlanRequest, result: &PlanResult) -> Result<(), String> {
         }
         for &k in &e.considered {
             let o = &request.objects[k];
-            for i in pin..2 * pin {
+            for (i, &si) in s.iter().enumerate().take(2 * pin).skip(pin) {
                 if !present(o, i) {
                     continue;
                 }
                 let u = o.speed[i].max(0.0);
                 let rhs = lo(request, o, i) + u * u / (2.0 * p.b_obj) - p.d0;
-                let lhs = s[i] + p.t_react * v(i) + v(i) * v(i) / (2.0 * p.b_safe);
+                let lhs = si + p.t_react * v(i) + v(i) * v(i) / (2.0 * p.b_safe);
                 if lhs > rhs + tol(rhs, origin) {
                     return Err(format!("plan-Z row to {} at {i}: {lhs} > {rhs}", o.id));
                 }

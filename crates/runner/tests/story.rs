@@ -1,0 +1,101 @@
+//! The paper's story on `phantom_ahead`, at fixed seeds: against a phantom, treating it as
+//! real (B) brakes hardest, the existence-aware plan (C) brakes less and loses less time,
+//! ignoring it (A) least; against a real object that appears close, C does not collide and
+//! keeps a larger gap than A.
+
+use std::path::Path;
+
+use phantasis_runner::planner::Workspace;
+use phantasis_runner::scenario::Scenario;
+use phantasis_runner::{draw_instance, episode, metrics, model::Policy, Driver};
+
+fn scenario() -> Scenario {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/phantom_ahead.toml");
+    Scenario::load(&path).expect("phantom_ahead validates")
+}
+
+fn run(s: &Scenario, policy: Policy, seed: u64) -> metrics::Metrics {
+    let instance = draw_instance(s, seed);
+    let record = episode(
+        &instance,
+        Driver::Planner(policy),
+        seed,
+        &mut Workspace::default(),
+    )
+    .expect("episode runs");
+    metrics::compute(&record)
+}
+
+/// The first `count` seeds from 0 whose instance satisfies `keep`.
+fn seeds(
+    s: &Scenario,
+    count: usize,
+    keep: impl Fn(&phantasis_runner::scenario::Instance) -> bool,
+) -> Vec<u64> {
+    (0..)
+        .filter(|seed| keep(&draw_instance(s, *seed)))
+        .take(count)
+        .collect()
+}
+
+#[test]
+fn against_a_phantom_c_brakes_and_loses_time_between_a_and_b() {
+    let s = scenario();
+    let phantom_seeds = seeds(&s, 12, |i| !i.suspect.real);
+    let mut sum = [[0.0; 2]; 3];
+    for seed in &phantom_seeds {
+        for (k, policy) in [Policy::A, Policy::B, Policy::C].into_iter().enumerate() {
+            let m = run(&s, policy, *seed);
+            assert!(!m.suspect_real);
+            sum[k][0] += m.max_decel;
+            sum[k][1] += m.time_lost;
+        }
+    }
+    let n = phantom_seeds.len() as f64;
+    let [a, b, c] = sum.map(|x| [x[0] / n, x[1] / n]);
+    eprintln!(
+        "phantom: mean max_decel A {:.3} B {:.3} C {:.3}; time_lost A {:.3} B {:.3} C {:.3}",
+        a[0], b[0], c[0], a[1], b[1], c[1]
+    );
+    assert!(b[0] > c[0], "B must brake harder than C on phantoms");
+    assert!(c[0] > a[0], "C must brake harder than A on phantoms");
+    assert!(
+        a[1] < c[1] && c[1] < b[1],
+        "C's time lost must lie between A's and B's"
+    );
+}
+
+#[test]
+fn against_a_real_object_close_ahead_c_does_not_collide_and_keeps_more_gap_than_a() {
+    let s = scenario();
+    let close = seeds(&s, 10, |i| {
+        i.suspect.real
+            && i.objects
+                .iter()
+                .any(|o| o.id == i.suspect.id && o.s_m < 40.0)
+    });
+    let (mut gap_a, mut gap_c) = (0.0, 0.0);
+    let mut compared = 0;
+    for seed in &close {
+        // Closer than the full brake reaches (plan Z from the first detection), no policy can
+        // avoid the object; treating it as real from the start (B) is the oracle for that.
+        if run(&s, Policy::B, *seed).collision {
+            continue;
+        }
+        compared += 1;
+        let a = run(&s, Policy::A, *seed);
+        let c = run(&s, Policy::C, *seed);
+        eprintln!(
+            "real seed {seed}: A collision {} gap {:.2}; C collision {} gap {:.2}",
+            a.collision, a.min_gap, c.collision, c.min_gap
+        );
+        assert!(!c.collision, "C collided at seed {seed}");
+        gap_a += if a.collision { 0.0 } else { a.min_gap };
+        gap_c += c.min_gap;
+    }
+    assert!(compared >= 5, "only {compared} avoidable close seeds");
+    assert!(
+        gap_c > gap_a,
+        "C's mean minimum gap {gap_c} must exceed A's {gap_a}"
+    );
+}
