@@ -31,6 +31,8 @@ enum Command {
     Run(cmd::run::Args),
     /// Answer one plan request (planner.md's JSON) and print the plan as JSON.
     Plan(cmd::plan::Args),
+    /// Compare plans over many seeded runs of scenarios; write records, summaries, plots, logs.
+    Mc(cmd::mc::Args),
 }
 
 fn main() -> ExitCode {
@@ -38,6 +40,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Validate(args) => cmd::validate::run(&args),
         Command::Plan(args) => cmd::plan::run(&args),
+        Command::Mc(args) => cmd::mc::run(&args),
         Command::Sim(args) => cmd::sim::run(&args),
         Command::Run(args) => cmd::run::run(&args),
         Command::Sense(args) => cmd::sense::run(&args),

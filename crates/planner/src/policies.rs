@@ -89,11 +89,9 @@ pub fn plan_z(pinned: &[f64], params: &PlannerParams) -> Branch {
     let mut segments: Vec<(f64, f64, f64, f64, f64)> = Vec::with_capacity(3); // (t_start, s, v, a, jerk)
     let mut stop: Option<(f64, f64)> = None; // (time, position)
     let (mut t, mut s, mut v, mut a) = (0.0, s0, v0, a0);
-    if v <= 0.0 && a <= 0.0 {
-        stop = Some((0.0, s));
-    }
     for (jerk, len) in [(ramp_jerk, ramp_len), (0.0, f64::INFINITY)] {
-        if stop.is_some() {
+        if v <= 0.0 && a <= 0.0 {
+            stop = Some((t, s));
             break;
         }
         segments.push((t, s, v, a, jerk));
@@ -327,6 +325,19 @@ mod tests {
         assert!(z.a.iter().all(|&a| a >= -params.b_safe - 1e-9));
         // Braking sets in with jerk at most j_z (the stop itself is a jump of a to 0).
         assert!(z.j.iter().all(|&j| j >= -params.j_z - 1e-6));
+        // Braking at 20 m/s² at 7 m/s: the deceleration eases to 6 m/s² at jerk +30 over
+        // 14/30 s, leaving v = 7 - 20τ + 15τ², then stops at 6 m/s².
+        let pinned = [0.0, 0.9, 1.6];
+        let z = plan_z(&pinned, &params);
+        let tau: f64 = 14.0 / 30.0;
+        let v_end = 7.0 - 20.0 * tau + 15.0 * tau * tau;
+        let stop = 1.6 + 7.0 * tau - 10.0 * tau * tau + 5.0 * tau.powi(3) + v_end * v_end / 12.0;
+        assert!(
+            (z.s.last().unwrap() - stop).abs() < 1e-9,
+            "{} vs {stop}",
+            z.s.last().unwrap()
+        );
+        assert!(z.v.iter().all(|&v| v >= -1e-12));
         // Standing still: holds at s_P.
         let z = plan_z(&[5.0, 5.0, 5.0], &params);
         assert!(z.s.iter().all(|&s| s == 5.0));

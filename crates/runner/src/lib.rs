@@ -13,8 +13,12 @@ pub mod error;
 pub mod figure;
 pub mod frame;
 pub mod logging;
+pub mod mc;
 pub mod metrics;
+pub mod plots;
+pub mod records;
 pub mod seeds;
+pub mod stats;
 
 pub use episode::{episode, Driver};
 pub use error::RunError;

@@ -212,8 +212,12 @@ pub fn newcombe_paired(t: &PairTable, z: f64) -> Option<Interval> {
     };
     let theta = p1 - p2;
     let (dl1, du1, dl2, du2) = (p1 - w1.lo, w1.hi - p1, p2 - w2.lo, w2.hi - p2);
-    let delta = (dl1 * dl1 - 2.0 * phi * dl1 * du2 + du2 * du2).max(0.0).sqrt();
-    let epsilon = (du1 * du1 - 2.0 * phi * du1 * dl2 + dl2 * dl2).max(0.0).sqrt();
+    let delta = (dl1 * dl1 - 2.0 * phi * dl1 * du2 + du2 * du2)
+        .max(0.0)
+        .sqrt();
+    let epsilon = (du1 * du1 - 2.0 * phi * du1 * dl2 + dl2 * dl2)
+        .max(0.0)
+        .sqrt();
     Some(Interval {
         lo: (theta - delta).max(-1.0),
         hi: (theta + epsilon).min(1.0),

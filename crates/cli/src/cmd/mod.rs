@@ -1,6 +1,7 @@
 //! One module per subcommand: an `Args` struct for clap and a `run` returning the exit code.
 
 mod load;
+pub mod mc;
 pub mod plan;
 pub mod run;
 pub mod sense;

@@ -6,7 +6,7 @@
 //! planner rejects (`file: objects[0].std[3] = -1 is negative`) is an error: nothing is
 //! printed on stdout and the command exits 2.
 
-use std::io::Read;
+use std::io::{Read, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -55,6 +55,12 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         serde_json::to_string(&result)
     }
     .with_context(|| format!("{name}: cannot write the result"))?;
-    println!("{json}");
+    // A reader that stops early (`| head`) is not an error of the request.
+    match writeln!(std::io::stdout().lock(), "{json}") {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            return Err(anyhow!("<stdout>: cannot write the result: {e}"))
+        }
+        _ => {}
+    }
     Ok(ExitCode::SUCCESS)
 }

@@ -1,0 +1,380 @@
+//! One SVG figure per scenario: the answer to "which plan?" at a glance.
+//!
+//! The figure has a row for the runs with a phantom suspect on top and one for the runs with
+//! a real suspect below (a scenario whose suspect is never real has only the first), and four
+//! panels per row:
+//!
+//! 1. the empirical distribution function of the maximum deceleration (m/s²) per plan, with
+//!    the harsh-brake bound of 4.05 m/s² marked: a curve to the left brakes less;
+//! 2. the collision rate (%) per plan with its Wilson 95 % interval and `k/n`;
+//! 3. the harsh-brake rate (%) per plan, likewise;
+//! 4. the empirical distribution function of the time lost (s) per plan.
+//!
+//! The SVG backend of plotters writes text as `<text>` elements with an estimated layout (no
+//! font is loaded) and integer pixel coordinates, so the file is a function of the rows only.
+//! A distribution curve of more than [`CURVE_STEPS`] runs is drawn through that many
+//! quantiles, which keeps the files small at any run count.
+
+use std::path::{Path, PathBuf};
+
+use phantasis_model::Policy;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::mc::{Batch, McError};
+use crate::metrics::{comfort, Metrics};
+use crate::records::{Group, ScenarioSummary, Summary};
+use crate::stats::Rate;
+
+/// Largest number of steps drawn per distribution curve.
+pub const CURVE_STEPS: usize = 250;
+
+/// Figure width and height per row, pixels.
+const SIZE: (u32, u32) = (1800, 440);
+
+/// The colour of a plan, the same in every panel.
+fn plan_color(plan: &str) -> RGBColor {
+    match plan {
+        "A" => RGBColor(214, 39, 40),
+        "B" => RGBColor(31, 119, 180),
+        "C" => RGBColor(44, 160, 44),
+        _ => RGBColor(90, 90, 90),
+    }
+}
+
+fn plan_label(plan: &str) -> &'static str {
+    match plan {
+        "A" => "A (ignore)",
+        "B" => "B (treat as real)",
+        "C" => "C (existence-aware)",
+        _ => "?",
+    }
+}
+
+/// Writes `<scenario>.svg` for every scenario of `summary` into `dir`.
+pub fn write_plots(batch: &Batch, summary: &Summary, dir: &Path) -> Result<Vec<PathBuf>, McError> {
+    let mut written = Vec::new();
+    for s in &summary.scenarios {
+        let path = dir.join(format!("{}.svg", s.scenario));
+        let svg = scenario_svg(batch, s).map_err(|message| McError::Plot {
+            path: path.clone(),
+            message,
+        })?;
+        std::fs::write(&path, svg).map_err(|e| McError::io(&path, e))?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+/// The values of `get` over the finished runs of one plan and ground truth, sorted.
+fn sorted_values(
+    batch: &Batch,
+    scenario: &str,
+    plan: Policy,
+    real: bool,
+    get: fn(&Metrics) -> f64,
+) -> Vec<f64> {
+    let mut values: Vec<f64> = batch
+        .rows
+        .iter()
+        .filter(|r| r.scenario == scenario && r.plan == plan && r.suspect_real == Some(real))
+        .filter_map(|r| r.metrics().map(get))
+        .filter(|v| v.is_finite())
+        .collect();
+    values.sort_by(f64::total_cmp);
+    values
+}
+
+/// The steps of the empirical distribution function of `sorted` between `x0` and `x1`:
+/// through at most [`CURVE_STEPS`] quantiles, `x_k = v[⌈k·n/m⌉ - 1]` at level `k/m`.
+pub fn ecdf_steps(sorted: &[f64], x0: f64, x1: f64) -> Vec<(f64, f64)> {
+    let n = sorted.len();
+    if n == 0 {
+        return Vec::new();
+    }
+    let m = n.min(CURVE_STEPS);
+    let mut points = vec![(x0, 0.0)];
+    for k in 1..=m {
+        let x = sorted[(k * n).div_ceil(m) - 1];
+        points.push((x, (k - 1) as f64 / m as f64));
+        points.push((x, k as f64 / m as f64));
+    }
+    points.push((x1, 1.0));
+    points
+}
+
+type Panel<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+
+fn err<E: std::fmt::Display>(e: E) -> String {
+    e.to_string()
+}
+
+/// The SVG text of one scenario's figure.
+pub fn scenario_svg(batch: &Batch, s: &ScenarioSummary) -> Result<String, String> {
+    let plans = &batch.settings.plans;
+    // Over the rows of the scenario with ground truth `real`, or all of them.
+    let range = |get: fn(&Metrics) -> f64, floor: (f64, f64), real: Option<bool>| {
+        let (lo, hi) = batch
+            .rows
+            .iter()
+            .filter(|r| r.scenario == s.scenario && real.is_none_or(|t| r.suspect_real == Some(t)))
+            .filter_map(|r| r.metrics().map(get))
+            .filter(|v| v.is_finite())
+            .fold(floor, |(lo, hi), v| (lo.min(v), hi.max(v)));
+        let pad = 0.03 * (hi - lo).max(1e-3);
+        (lo - pad, hi + pad)
+    };
+    // One deceleration scale for both rows; time lost differs by an order of magnitude
+    // between phantom and real runs, so each row gets its own.
+    let decel_range = range(|m| m.max_decel, (0.0, 5.0), None);
+    let rate_top = |get: fn(&Group) -> &Rate| {
+        let top = s
+            .groups
+            .iter()
+            .filter_map(|g| get(g).ci.map(|ci| ci.hi))
+            .fold(0.01, f64::max);
+        (100.0 * top * 1.2).min(100.0)
+    };
+    let collision_top = rate_top(|g| &g.rates.collision);
+    let harsh_top = rate_top(|g| &g.rates.harsh_brake);
+
+    // The ground truths that occur (both when no run finished).
+    let occurs = |real: bool| {
+        s.groups
+            .iter()
+            .any(|g| g.suspect_real == real && g.runs > 0)
+    };
+    let mut truths: Vec<bool> = [false, true].into_iter().filter(|&t| occurs(t)).collect();
+    if truths.is_empty() {
+        truths = vec![false, true];
+    }
+    let mut svg = String::new();
+    {
+        let height = SIZE.1 * truths.len() as u32 + 40;
+        let root = SVGBackend::with_string(&mut svg, (SIZE.0, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let plan_names: Vec<String> = plans.iter().map(|p| p.to_string()).collect();
+        let title = format!(
+            "{}: plans {} on {} runs per plan (base seed {}{})",
+            s.scenario,
+            plan_names.join(", "),
+            batch.settings.runs,
+            batch.settings.base_seed,
+            if batch.interrupted {
+                ", interrupted"
+            } else {
+                ""
+            }
+        );
+        let body = root.titled(&title, ("sans-serif", 26)).map_err(err)?;
+        let panels = body.split_evenly((truths.len(), 4));
+        for (row, &real) in truths.iter().enumerate() {
+            let truth = if real {
+                "real suspect"
+            } else {
+                "phantom suspect"
+            };
+            let cell = |c: usize| &panels[4 * row + c];
+            let curves = |get: fn(&Metrics) -> f64| -> Vec<(String, Vec<f64>)> {
+                plans
+                    .iter()
+                    .map(|&p| {
+                        (
+                            p.to_string(),
+                            sorted_values(batch, &s.scenario, p, real, get),
+                        )
+                    })
+                    .collect()
+            };
+            ecdf_panel(
+                cell(0),
+                &EcdfPanel {
+                    caption: format!("Max deceleration, {truth}"),
+                    x_desc: "max deceleration (m/s²)",
+                    x_range: decel_range,
+                    curves: curves(|m| m.max_decel),
+                    marker: Some((comfort::MAX_DECEL_MPS2, "harsh brake 4.05 m/s²")),
+                },
+            )?;
+            let groups: Vec<&Group> = s.groups.iter().filter(|g| g.suspect_real == real).collect();
+            rate_panel(
+                cell(1),
+                &RatePanel {
+                    caption: format!("Collision rate, {truth}"),
+                    y_desc: "collision rate (%)",
+                    top: collision_top,
+                    bars: groups
+                        .iter()
+                        .map(|g| (g.plan.clone(), g.rates.collision))
+                        .collect(),
+                },
+            )?;
+            rate_panel(
+                cell(2),
+                &RatePanel {
+                    caption: format!("Harsh-brake rate, {truth}"),
+                    y_desc: "harsh-brake rate (%)",
+                    top: harsh_top,
+                    bars: groups
+                        .iter()
+                        .map(|g| (g.plan.clone(), g.rates.harsh_brake))
+                        .collect(),
+                },
+            )?;
+            ecdf_panel(
+                cell(3),
+                &EcdfPanel {
+                    caption: format!("Time lost, {truth}"),
+                    x_desc: "time lost (s)",
+                    x_range: range(|m| m.time_lost, (0.0, 0.5), Some(real)),
+                    curves: curves(|m| m.time_lost),
+                    marker: None,
+                },
+            )?;
+        }
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}
+
+struct EcdfPanel {
+    caption: String,
+    x_desc: &'static str,
+    x_range: (f64, f64),
+    curves: Vec<(String, Vec<f64>)>,
+    marker: Option<(f64, &'static str)>,
+}
+
+fn ecdf_panel(area: &Panel<'_>, panel: &EcdfPanel) -> Result<(), String> {
+    let (x0, x1) = panel.x_range;
+    let mut chart = ChartBuilder::on(area)
+        .caption(&panel.caption, ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(55)
+        .build_cartesian_2d(x0..x1, 0.0..1.02)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(panel.x_desc)
+        .y_desc("fraction of runs ≤ x")
+        .x_labels(8)
+        .y_labels(6)
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(err)?;
+    if let Some((x, label)) = panel.marker {
+        let gray = RGBColor(120, 120, 120);
+        chart
+            .draw_series(DashedLineSeries::new(
+                vec![(x, 0.0), (x, 1.02)],
+                6,
+                4,
+                gray.stroke_width(1),
+            ))
+            .map_err(err)?
+            .label(label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], gray));
+    }
+    for (plan, values) in &panel.curves {
+        let color = plan_color(plan);
+        chart
+            .draw_series(LineSeries::new(
+                ecdf_steps(values, x0, x1),
+                color.stroke_width(2),
+            ))
+            .map_err(err)?
+            .label(format!("{} n={}", plan_label(plan), values.len()))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+            });
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .draw()
+        .map_err(err)?;
+    Ok(())
+}
+
+struct RatePanel {
+    caption: String,
+    y_desc: &'static str,
+    /// Top of the y axis, %.
+    top: f64,
+    bars: Vec<(String, Rate)>,
+}
+
+fn rate_panel(area: &Panel<'_>, panel: &RatePanel) -> Result<(), String> {
+    let names: Vec<String> = panel.bars.iter().map(|(p, _)| p.clone()).collect();
+    let count = panel.bars.len() as u32;
+    let mut chart = ChartBuilder::on(area)
+        .caption(&panel.caption, ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(55)
+        .build_cartesian_2d(
+            (0..count.saturating_sub(1)).into_segmented(),
+            0.0..panel.top,
+        )
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .light_line_style(WHITE.mix(0.0))
+        .x_desc("plan (bar: rate; whisker: Wilson 95 % interval)")
+        .y_desc(panel.y_desc)
+        .y_labels(6)
+        .x_label_formatter(&|v| match v {
+            SegmentValue::CenterOf(i) => names
+                .get(*i as usize)
+                .map_or(String::new(), |p| plan_label(p).to_string()),
+            _ => String::new(),
+        })
+        .draw()
+        .map_err(err)?;
+    for (i, (plan, rate)) in panel.bars.iter().enumerate() {
+        let i = i as u32;
+        let color = plan_color(plan);
+        let (Some(r), Some(ci)) = (rate.rate, rate.ci) else {
+            continue;
+        };
+        let (r, lo, hi) = (100.0 * r, 100.0 * ci.lo, 100.0 * ci.hi);
+        let mut bar = Rectangle::new(
+            [
+                (SegmentValue::Exact(i), 0.0),
+                (SegmentValue::Exact(i + 1), r),
+            ],
+            color.mix(0.55).filled(),
+        );
+        bar.set_margin(0, 0, 25, 25);
+        chart.draw_series(std::iter::once(bar)).map_err(err)?;
+        let whisker = BLACK.stroke_width(2);
+        let center = || SegmentValue::CenterOf(i);
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(center(), lo), (center(), hi)],
+                whisker,
+            )))
+            .map_err(err)?;
+        for y in [lo, hi] {
+            chart
+                .draw_series(std::iter::once(
+                    EmptyElement::at((center(), y))
+                        + PathElement::new(vec![(-10, 0), (10, 0)], whisker),
+                ))
+                .map_err(err)?;
+        }
+        let label = format!("{:.2} % ({}/{})", r, rate.count, rate.n);
+        chart
+            .draw_series(std::iter::once(
+                EmptyElement::at((center(), hi))
+                    + Text::new(label, (-45, -20), ("sans-serif", 13).into_font()),
+            ))
+            .map_err(err)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,150 @@
+//! The Monte Carlo batch is a function of its arguments: the run seeds follow
+//! `run_seed(base, scenario, run)`, a row is what a single `phantasis run` with its seed
+//! gives, and every result file but `timing.csv` is byte-identical on 1 or 2 threads and for
+//! either order of the scenarios.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+use phantasis_runner::mc::{self, Batch, Control, McSettings};
+use phantasis_runner::model::Policy;
+use phantasis_runner::planner::Workspace;
+use phantasis_runner::scenario::Scenario;
+use phantasis_runner::seeds::run_seed;
+use phantasis_runner::{draw_instance, episode, metrics, Driver};
+
+const RUNS: u64 = 6;
+const BASE_SEED: u64 = 11;
+
+fn scenario(name: &str) -> Scenario {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios")
+        .join(format!("{name}.toml"));
+    Scenario::load(&path).expect("shipped scenario validates")
+}
+
+fn settings(threads: usize) -> McSettings {
+    McSettings {
+        runs: RUNS,
+        plans: vec![Policy::C, Policy::A, Policy::B],
+        threads,
+        base_seed: BASE_SEED,
+        log_worst: 1,
+    }
+}
+
+fn batch(scenarios: &[Scenario], threads: usize) -> Batch {
+    let stop = AtomicBool::new(false);
+    let control = Control {
+        stop: &stop,
+        progress: &|| {},
+    };
+    mc::run_batch(scenarios, &settings(threads), control, mc::simulate).expect("batch runs")
+}
+
+/// Every file under `dir`, relative path to bytes.
+fn files(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
+    let mut out = BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).expect("readable") {
+            let path = entry.expect("entry").path();
+            if path.is_dir() {
+                stack.push(path);
+            } else {
+                let rel = path.strip_prefix(dir).expect("inside").to_path_buf();
+                out.insert(rel, std::fs::read(&path).expect("readable"));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn outputs_do_not_depend_on_threads_or_scenario_order() {
+    let forward = [scenario("cut_in"), scenario("crosswalk")];
+    let backward = [scenario("crosswalk"), scenario("cut_in")];
+    let dirs: Vec<tempfile::TempDir> = (0..3).map(|_| tempfile::tempdir().expect("tmp")).collect();
+    for (dir, (scenarios, threads)) in
+        dirs.iter()
+            .zip([(&forward, 1), (&forward, 2), (&backward, 2)])
+    {
+        let b = batch(scenarios, threads);
+        assert!(!b.interrupted);
+        assert_eq!(b.rows.len() as u64, 2 * 3 * RUNS);
+        mc::write_results(&b, scenarios, dir.path()).expect("results written");
+    }
+    let mut outputs: Vec<BTreeMap<PathBuf, Vec<u8>>> =
+        dirs.iter().map(|d| files(d.path())).collect();
+    for o in &mut outputs {
+        assert!(o.remove(Path::new("timing.csv")).is_some());
+    }
+    let reference = &outputs[0];
+    // runs.csv, summary.json, summary.md, two plots, and 1 log per plan per scenario.
+    assert_eq!(reference.len(), 3 + 2 + 6, "{:?}", reference.keys());
+    let runs_csv = String::from_utf8(reference[Path::new("runs.csv")].clone()).expect("utf8");
+    assert_eq!(runs_csv.lines().count() as u64, 1 + 2 * 3 * RUNS);
+    for (i, other) in outputs.iter().enumerate().skip(1) {
+        assert_eq!(
+            reference.keys().collect::<Vec<_>>(),
+            other.keys().collect::<Vec<_>>(),
+            "file set {i}"
+        );
+        for (name, bytes) in reference {
+            assert!(
+                bytes == &other[name],
+                "{} differs in output {i}",
+                name.display()
+            );
+        }
+    }
+}
+
+#[test]
+fn rows_carry_derived_seeds_and_reproduce_single_runs() {
+    let scenarios = [scenario("phantom_ahead")];
+    let b = batch(&scenarios, 2);
+    // Sorted by plan, then run index; every plan of one run index shares its seed.
+    let keys: Vec<(Policy, u64)> = b.rows.iter().map(|r| (r.plan, r.run_index)).collect();
+    let expected: Vec<(Policy, u64)> = [Policy::A, Policy::B, Policy::C]
+        .into_iter()
+        .flat_map(|p| (0..RUNS).map(move |i| (p, i)))
+        .collect();
+    assert_eq!(keys, expected);
+    for row in &b.rows {
+        assert_eq!(
+            row.seed,
+            run_seed(BASE_SEED, "phantom_ahead", row.run_index)
+        );
+        // What `phantasis run scenarios/phantom_ahead.toml --plan P --seed SEED` computes.
+        let instance = draw_instance(&scenarios[0], row.seed);
+        let single = episode(
+            &instance,
+            Driver::Planner(row.plan),
+            row.seed,
+            &mut Workspace::new(),
+        )
+        .expect("episode runs");
+        let m = metrics::compute(&single);
+        let got = row.metrics().expect("run finished");
+        assert_eq!(row.suspect_real, Some(instance.suspect.real));
+        // Everything but the wall-clock solve times is identical.
+        let deterministic = |m: &metrics::Metrics| metrics::Metrics {
+            solve_us_p50: 0,
+            solve_us_max: 0,
+            ..m.clone()
+        };
+        assert_eq!(
+            deterministic(got),
+            deterministic(&m),
+            "run {}",
+            row.run_index
+        );
+    }
+    let seeds: Vec<u64> = b.rows.iter().take(RUNS as usize).map(|r| r.seed).collect();
+    let mut distinct = seeds.clone();
+    distinct.sort_unstable();
+    distinct.dedup();
+    assert_eq!(distinct.len(), seeds.len());
+}

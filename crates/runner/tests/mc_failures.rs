@@ -1,0 +1,280 @@
+//! A run that panics or errors becomes a failed row and the batch completes; a stop request
+//! leaves a marked, partial batch; the worst runs are ranked as documented; the records hold
+//! what the rows hold. The per-run function here is a fast stand-in whose metrics are a
+//! closed-form function of the seed, so every expectation is computed independently.
+
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use phantasis_runner::mc::{self, Control, McSettings, Outcome, RunJob};
+use phantasis_runner::metrics::Metrics;
+use phantasis_runner::model::Policy;
+use phantasis_runner::planner::{PlanError, Workspace};
+use phantasis_runner::records::{self, RUNS_COLUMNS};
+use phantasis_runner::scenario::Scenario;
+use phantasis_runner::{draw_instance, RunError};
+
+const RUNS: u64 = 10;
+
+fn scenario(name: &str) -> Scenario {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios")
+        .join(format!("{name}.toml"));
+    Scenario::load(&path).expect("shipped scenario validates")
+}
+
+fn settings(threads: usize) -> McSettings {
+    McSettings {
+        runs: RUNS,
+        plans: vec![Policy::A, Policy::B, Policy::C],
+        threads,
+        base_seed: 3,
+        log_worst: 2,
+    }
+}
+
+/// Metrics as a closed form of (plan, run index).
+fn stand_in(plan: Policy, run_index: u64) -> Metrics {
+    let p = match plan {
+        Policy::A => 0.0,
+        Policy::B => 1.0,
+        _ => 2.0,
+    };
+    let decel = p + run_index as f64 / 4.0;
+    Metrics {
+        collision: plan == Policy::A && run_index % 4 == 1,
+        impact_speed: 0.0,
+        min_gap: if run_index % 2 == 0 {
+            f64::INFINITY
+        } else {
+            run_index as f64
+        },
+        min_ttc: f64::INFINITY,
+        max_decel: decel,
+        max_jerk: 2.0 * decel,
+        rms_jerk: 0.5,
+        harsh_brake: decel > 4.05,
+        comfort_ok: decel <= 4.05,
+        time_lost: 0.1 * p,
+        plan_z_count: 0,
+        solve_us_p50: 1,
+        solve_us_max: 2,
+        suspect_real: run_index >= RUNS / 2,
+    }
+}
+
+fn faulty(job: &RunJob<'_>, _: &mut Workspace) -> Result<Metrics, RunError> {
+    match (job.plan, job.run_index) {
+        (Policy::B, 2) => panic!("injected fault in run 2"),
+        (Policy::C, 7) => Err(RunError::Plan(PlanError::Invalid {
+            field: "pinned[0]".to_string(),
+            value: "NaN".to_string(),
+            reason: "is not finite".to_string(),
+        })),
+        (plan, i) => Ok(stand_in(plan, i)),
+    }
+}
+
+#[test]
+fn a_failing_run_is_recorded_and_the_rest_completes() {
+    let scenarios = [scenario("free_road")];
+    let stop = AtomicBool::new(false);
+    let done = AtomicUsize::new(0);
+    let tick = || {
+        done.fetch_add(1, Ordering::Relaxed);
+    };
+    let control = Control {
+        stop: &stop,
+        progress: &tick,
+    };
+    let batch = mc::run_batch(&scenarios, &settings(2), control, faulty).expect("batch");
+    assert!(!batch.interrupted);
+    assert_eq!(batch.rows.len() as u64, 3 * RUNS);
+    assert_eq!(done.load(Ordering::Relaxed) as u64, 3 * RUNS);
+    let failed: Vec<_> = batch.failed().collect();
+    assert_eq!(failed.len(), 2);
+    let (panicked, errored) = (failed[0], failed[1]);
+    assert_eq!((panicked.plan, panicked.run_index), (Policy::B, 2));
+    assert_eq!(
+        panicked.outcome,
+        Outcome::Failed("panicked: injected fault in run 2".to_string())
+    );
+    assert_eq!(
+        panicked.seed,
+        phantasis_runner::seeds::run_seed(3, "free_road", 2)
+    );
+    // A failed row still knows the truth of its seed, from drawing the instance again.
+    assert_eq!(
+        panicked.suspect_real,
+        Some(draw_instance(&scenarios[0], panicked.seed).suspect.real)
+    );
+    assert_eq!((errored.plan, errored.run_index), (Policy::C, 7));
+    assert_eq!(
+        errored.outcome,
+        Outcome::Failed("planner: pinned[0] = NaN is not finite".to_string())
+    );
+    for row in batch
+        .rows
+        .iter()
+        .filter(|r| matches!(r.outcome, Outcome::Ok(_)))
+    {
+        assert_eq!(row.metrics(), Some(&stand_in(row.plan, row.run_index)));
+    }
+
+    // The records: the failed row with empty metrics and its message; the summary counts it
+    // as failed and leaves it out of the estimates.
+    let dir = tempfile::tempdir().expect("tmp");
+    let summary = records::summarize(&batch);
+    records::write_records(&batch, &summary, dir.path()).expect("written");
+    let csv = std::fs::read_to_string(dir.path().join("runs.csv")).expect("runs.csv");
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines[0], RUNS_COLUMNS.join(","));
+    let b2 = lines
+        .iter()
+        .find(|l| l.starts_with("free_road,B,2,"))
+        .expect("row B 2");
+    assert!(
+        b2.ends_with(",failed,,,,,,,,,,,,panicked: injected fault in run 2"),
+        "{b2}"
+    );
+    assert_eq!(summary.runs_failed, 2);
+    let truth = panicked.suspect_real.expect("known");
+    let group = summary.scenarios[0]
+        .groups
+        .iter()
+        .find(|g| g.plan == "B" && g.suspect_real == truth)
+        .expect("group");
+    assert_eq!(group.failed, 1);
+    // Stand-in truth: runs 0..4 phantom, 5..9 real; the failed run 2 is not among B's runs.
+    assert_eq!(group.runs, if truth { 5 } else { 4 });
+    let md = std::fs::read_to_string(dir.path().join("summary.md")).expect("summary.md");
+    assert!(md.contains("## Failed runs"));
+    assert!(md.contains(&format!("| free_road | B | 2 | {} |", panicked.seed)));
+}
+
+#[test]
+fn paired_summaries_use_the_same_seeds() {
+    let scenarios = [scenario("free_road")];
+    let stop = AtomicBool::new(false);
+    let control = Control {
+        stop: &stop,
+        progress: &|| {},
+    };
+    let batch = mc::run_batch(&scenarios, &settings(1), control, faulty).expect("batch");
+    let summary = records::summarize(&batch);
+    let s = &summary.scenarios[0];
+    let phantom_c_minus_a = s
+        .paired
+        .iter()
+        .find(|p| p.plan == "C" && p.baseline == "A" && !p.suspect_real)
+        .expect("C - A");
+    // Phantom runs are 0..4 (stand-in truth); both plans finished all five. Per seed,
+    // max_decel of C - A = (2 + i/4) - (0 + i/4) = 2 exactly: mean 2, zero-width interval.
+    assert_eq!(phantom_c_minus_a.pairs, 5);
+    let d = phantom_c_minus_a.means.max_decel;
+    assert_eq!(d.mean, Some(2.0));
+    let ci = d.ci.expect("n >= 2");
+    assert!((ci.lo - 2.0).abs() < 1e-12 && (ci.hi - 2.0).abs() < 1e-12);
+    // Collisions: A collides at runs 1 (phantom) and 5, 9 (real), C never. Phantom table:
+    // one pair with only A (the baseline): diff = -1/5, McNemar p = 2·(1/2) = 1.
+    let col = phantom_c_minus_a.rates.collision;
+    assert_eq!((col.table.first_only, col.table.second_only), (0, 1));
+    assert_eq!(col.diff, Some(-0.2));
+    assert_eq!(col.mcnemar_p, 1.0);
+    // Real runs 5..9; C's run 7 failed, so C - A pairs 5, 6, 8, 9: A collides at 5 and 9.
+    let real = s
+        .paired
+        .iter()
+        .find(|p| p.plan == "C" && p.baseline == "A" && p.suspect_real)
+        .expect("C - A real");
+    assert_eq!(real.pairs, 4);
+    assert_eq!(real.rates.collision.table.second_only, 2);
+    assert_eq!(real.rates.collision.diff, Some(-0.5));
+    // McNemar on 0 vs 2 discordant pairs: 2·(1/4) = 0.5.
+    assert_eq!(real.rates.collision.mcnemar_p, 0.5);
+    // min_gap is finite at odd runs only: the real pairs 5, 9 (and not the failed 7).
+    assert_eq!(real.means.min_gap.n, 2);
+    assert_eq!(real.means.min_gap.mean, Some(0.0));
+    // Group means over finite values: plan A phantom min_gap at runs 1, 3: mean 2, n 2.
+    let a_phantom = s
+        .groups
+        .iter()
+        .find(|g| g.plan == "A" && !g.suspect_real)
+        .expect("A phantom");
+    assert_eq!(a_phantom.means.min_gap.n, 2);
+    assert_eq!(a_phantom.means.min_gap.mean, Some(2.0));
+}
+
+#[test]
+fn stopping_keeps_what_finished_and_marks_the_batch() {
+    let scenarios = [scenario("free_road")];
+    let stop = AtomicBool::new(false);
+    let done = AtomicUsize::new(0);
+    let tick = || {
+        if done.fetch_add(1, Ordering::SeqCst) + 1 == 5 {
+            stop.store(true, Ordering::SeqCst);
+        }
+    };
+    let control = Control {
+        stop: &stop,
+        progress: &tick,
+    };
+    let batch = mc::run_batch(&scenarios, &settings(1), control, |job, _| {
+        Ok(stand_in(job.plan, job.run_index))
+    })
+    .expect("batch");
+    assert!(batch.interrupted);
+    // One worker: it finishes the run that set the flag and takes no other.
+    assert_eq!(batch.rows.len(), 5);
+    assert_eq!(batch.planned, 3 * RUNS);
+    let dir = tempfile::tempdir().expect("tmp");
+    let summary = records::summarize(&batch);
+    assert!(summary.interrupted);
+    assert_eq!(summary.runs_finished, 5);
+    records::write_records(&batch, &summary, dir.path()).expect("written");
+    let md = std::fs::read_to_string(dir.path().join("summary.md")).expect("summary.md");
+    assert!(md.contains("**Interrupted:**"));
+    let csv = std::fs::read_to_string(dir.path().join("runs.csv")).expect("runs.csv");
+    assert_eq!(csv.lines().count(), 1 + 5);
+}
+
+#[test]
+fn worst_runs_rank_collisions_then_deceleration_then_index() {
+    let scenarios = [scenario("free_road")];
+    let stop = AtomicBool::new(false);
+    let control = Control {
+        stop: &stop,
+        progress: &|| {},
+    };
+    let batch = mc::run_batch(&scenarios, &settings(2), control, |job, _| {
+        let mut m = stand_in(job.plan, job.run_index);
+        // Runs 3 and 6 collide; runs 8 and 9 brake equally hard, the hardest.
+        m.collision = matches!(job.run_index, 3 | 6);
+        m.max_decel = match job.run_index {
+            8 | 9 => 9.0,
+            i => i as f64 / 10.0,
+        };
+        Ok(m)
+    })
+    .expect("batch");
+    let ranked: Vec<u64> = mc::worst_runs(&batch, "free_road", Policy::B, 5)
+        .iter()
+        .map(|r| r.run_index)
+        .collect();
+    // Collisions by deceleration (6: 0.6 before 3: 0.3), then 8 and 9 tied at 9.0 by
+    // index, then the hardest remaining brake, run 7 (0.7).
+    assert_eq!(ranked, vec![6, 3, 8, 9, 7]);
+    assert_eq!(
+        mc::log_name("free_road", Policy::B, 42),
+        "free_road_B_seed42.mcap"
+    );
+}
+
+#[test]
+fn csv_numbers_read_back_to_the_same_bits() {
+    for x in [0.1, 1.0 / 3.0, 2.5e-13, 12.0, 1e300, f64::INFINITY, -0.0] {
+        let text = records::fmt_f64(x);
+        let back: f64 = text.parse().expect("parses");
+        assert_eq!(back.to_bits(), x.to_bits(), "{text}");
+    }
+}
