@@ -13,10 +13,11 @@
 use std::time::Instant;
 
 use clarabel::algebra::CscMatrix;
+use clarabel::qdldl::QDLDLFactorisation;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use phantasis_model::{PlanRequest, PlanResult, Policy};
 
-use crate::constraints::Constraints;
+use crate::constraints::{Constraints, Kind, Row};
 use crate::cost::{self, branch_cost, Pattern, Residual};
 use crate::grid::{derivatives, Frame, Layout};
 use crate::policies::{self, plan_z, Setup};
@@ -24,10 +25,38 @@ use crate::risk::{self, RiskTerm};
 use crate::validate::{validate, PlanError};
 
 /// Most problem structures a workspace keeps a solver for (least recently used goes first).
-const CACHE_SIZE: usize = 8;
+const CACHE_SIZE: usize = 16;
 
 /// The sequential convex loop stops when no point moved more than this, m.
 const STEP_TOL: f64 = 1e-3;
+
+/// Screening rounds before the full problem is solved instead.
+const SCREEN_ROUNDS: usize = 4;
+
+/// A dropped row counts as satisfied when it exceeds its bound by at most this, relative to
+/// the magnitude of its terms (a thousandth of the acceptance tolerance).
+const SCREEN_TOL: f64 = 1e-9;
+
+/// Regularization of the unconstrained reference solve, relative to P's largest diagonal.
+const REFERENCE_REG: f64 = 1e-9;
+
+/// Slack below which a row joins the screened problem, in the row's units.
+fn screen_margin(kind: Kind) -> f64 {
+    match kind {
+        Kind::SpeedMax | Kind::SpeedMin => 1.0,
+        Kind::AccelMax | Kind::AccelMin => 1.0,
+        Kind::Gap(_) => 1.0,
+        Kind::PlanZ(_) | Kind::Trust => 0.5,
+    }
+}
+
+/// `upper - lin(x)` of a row and the scale of its relative tolerance.
+fn slack(row: &Row, x: &[f64]) -> (f64, f64) {
+    (
+        row.upper - row.lin.eval(x),
+        1.0 + row.lin.magnitude(x) + row.upper.abs(),
+    )
+}
 
 /// Which clarabel settings a solve uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -50,6 +79,8 @@ pub(crate) struct Overrides {
     pub default_only: bool,
     /// Plan C's branch weights `(w_A, w_B)`.
     pub weights: Option<(f64, f64)>,
+    /// Solve every fast problem with all its rows.
+    pub no_screening: bool,
 }
 
 /// The structure a cached solver was built for.
@@ -82,6 +113,16 @@ struct Scratch {
     b: Vec<f64>,
     cursor: Vec<usize>,
     x: Vec<f64>,
+    /// Which rows of `cons.rows` the assembled problem holds.
+    selected: Vec<bool>,
+    /// Number of selected rows.
+    nrows: usize,
+    /// The unconstrained minimizer of the objective (the first screening reference).
+    reference: Vec<f64>,
+    /// `P + εI` (values in the pattern) and its factorization, per layout.
+    p_reg: Vec<f64>,
+    p_all: Vec<usize>,
+    ldl: Option<(Layout, QDLDLFactorisation<f64>)>,
 }
 
 /// Reusable scratch of the planner: one persistent clarabel solver per problem structure
@@ -96,6 +137,9 @@ pub struct Workspace {
     pub(crate) overrides: Overrides,
     #[cfg(test)]
     pub(crate) scp_trace: Vec<Vec<f64>>,
+    /// Screened solves since the workspace was made.
+    #[cfg(test)]
+    pub(crate) screened_solves: usize,
 }
 
 // A workspace moves to the thread that runs an episode.
@@ -191,9 +235,12 @@ impl Workspace {
         let cones = &s.cons.cones;
         s.a_colptr.clear();
         s.a_colptr.resize(nvar + 1, 0);
+        let selected = &s.selected;
         for lin in rows
             .iter()
-            .map(|r| &r.lin)
+            .zip(selected)
+            .filter(|(_, &on)| on)
+            .map(|(r, _)| &r.lin)
             .chain(cones.iter().flat_map(|c| c.parts.iter()))
         {
             for (col, _) in lin.terms() {
@@ -220,7 +267,12 @@ impl Workspace {
             }
         };
         let mut row = 0;
-        for r in rows {
+        for r in rows
+            .iter()
+            .zip(selected)
+            .filter(|(_, &on)| on)
+            .map(|(r, _)| r)
+        {
             place(row, &r.lin, 1.0);
             s.b.push(r.upper - r.lin.constant);
             row += 1;
@@ -230,6 +282,96 @@ impl Workspace {
                 place(row, part, -1.0);
                 s.b.push(part.constant);
                 row += 1;
+            }
+        }
+        s.nrows = row - 3 * cones.len();
+    }
+
+    /// Selects every row.
+    fn select_all(&mut self) {
+        let s = &mut self.s;
+        s.selected.clear();
+        s.selected.resize(s.cons.rows.len(), true);
+    }
+
+    /// Selects the rows whose slack at `reference` is below their margin.
+    fn select_near(&mut self, reference: &[f64]) {
+        let s = &mut self.s;
+        s.selected.clear();
+        s.selected.extend(
+            s.cons
+                .rows
+                .iter()
+                .map(|row| slack(row, reference).0 < screen_margin(row.kind)),
+        );
+    }
+
+    /// Adds the dropped rows that the solution in `s.x` violates, with the dropped rows
+    /// within their margin of it; false when no dropped row is violated.
+    fn select_violated(&mut self) -> bool {
+        let s = &mut self.s;
+        let mut violated = false;
+        for (row, on) in s.cons.rows.iter().zip(&mut s.selected) {
+            if *on {
+                continue;
+            }
+            let (slack, scale) = slack(row, &s.x);
+            if slack.is_nan() || -slack > SCREEN_TOL * scale {
+                violated = true;
+                *on = true;
+            }
+        }
+        if violated {
+            for (row, on) in s.cons.rows.iter().zip(&mut s.selected) {
+                if !*on && slack(row, &s.x).0 < screen_margin(row.kind) {
+                    *on = true;
+                }
+            }
+        }
+        violated
+    }
+
+    /// The unconstrained minimizer of `½ xᵀ(P + εI)x + qᵀx` into `s.reference` (`ε` a
+    /// [`REFERENCE_REG`] fraction of P's largest diagonal, so that a branch of weight 0 stays
+    /// at its extrapolation). Falls back to the extrapolation `x = 0` if the factorization
+    /// fails.
+    fn unconstrained_reference(&mut self, layout: Layout) {
+        let s = &mut self.s;
+        let nvar = layout.nvar();
+        s.reference.clear();
+        s.reference.resize(nvar, 0.0);
+        let Some(pattern) = s.pattern.as_ref() else {
+            return;
+        };
+        let diag = |c: usize| pattern.colptr[c + 1] - 1;
+        let largest = (0..nvar).map(|c| s.p_nz[diag(c)]).fold(0.0, f64::max);
+        let eps = REFERENCE_REG * largest.max(1.0);
+        s.p_reg.clone_from(&s.p_nz);
+        for c in 0..nvar {
+            s.p_reg[diag(c)] += eps;
+        }
+        if s.ldl.as_ref().is_none_or(|(l, _)| *l != layout) {
+            let p = CscMatrix::new(
+                nvar,
+                nvar,
+                pattern.colptr.clone(),
+                pattern.rowval.clone(),
+                s.p_reg.clone(),
+            );
+            s.ldl = QDLDLFactorisation::new(&p, None).ok().map(|f| (layout, f));
+        } else if let Some((_, f)) = s.ldl.as_mut() {
+            s.p_all.clear();
+            s.p_all.extend(0..s.p_reg.len());
+            f.update_values(&s.p_all, &s.p_reg);
+            if f.refactor().is_err() {
+                s.ldl = None;
+            }
+        }
+        if let Some((_, f)) = s.ldl.as_mut() {
+            s.reference.iter_mut().zip(&s.q).for_each(|(r, q)| *r = -q);
+            f.solve(&mut s.reference);
+            if s.reference.iter().any(|r| !r.is_finite()) {
+                s.reference.fill(0.0);
             }
         }
     }
@@ -245,7 +387,7 @@ impl Workspace {
         let settings = self.settings(kind);
         let s = &self.s;
         let nvar = layout.nvar();
-        let (rows, cones) = (s.cons.rows.len(), s.cons.cones.len());
+        let (rows, cones) = (s.nrows, s.cons.cones.len());
         let Some(pattern) = s.pattern.as_ref() else {
             return Err("no objective pattern".into());
         };
@@ -337,11 +479,24 @@ impl Workspace {
 
     /// A solve with the fast settings, then once more with clarabel's defaults when the
     /// first did not end `Solved`. Only `SolverStatus::Solved` counts as success.
-    fn solve_with_retry(&mut self, layout: Layout) -> Result<u32, (String, u32)> {
-        let (first, it1) = self.solve(layout, SettingsKind::Fast).map_err(|e| (e, 0))?;
+    ///
+    /// The fast solve screens the rows (an exact outer loop): it solves with the rows whose
+    /// slack at `reference` is below their margin (every cone always), adds the dropped rows
+    /// the solution violates and solves again, at most [`SCREEN_ROUNDS`] times before it
+    /// solves with every row. The problem is convex, so an optimum of the screened problem
+    /// that satisfies every dropped row is an optimum of the full one. The default-settings
+    /// re-solve holds every row.
+    fn solve_with_retry(
+        &mut self,
+        layout: Layout,
+        reference: &[f64],
+    ) -> Result<u32, (String, u32)> {
+        let (first, it1) = self.solve_screened(layout, reference).map_err(|e| (e, 0))?;
         if first == SolverStatus::Solved {
             return Ok(it1);
         }
+        self.select_all();
+        self.assemble_constraints(layout.nvar());
         let (second, it2) = self
             .solve(layout, SettingsKind::Default)
             .map_err(|e| (e, it1))?;
@@ -352,6 +507,42 @@ impl Workspace {
             format!("solver status {first:?} (with default settings: {second:?})"),
             it1 + it2,
         ))
+    }
+
+    /// The fast solve with screened rows (see [`Self::solve_with_retry`]): its status and
+    /// the iterations of every round.
+    fn solve_screened(
+        &mut self,
+        layout: Layout,
+        reference: &[f64],
+    ) -> Result<(SolverStatus, u32), String> {
+        self.select_near(reference);
+        let mut iterations = 0;
+        for _ in 0..self.screen_rounds() {
+            self.assemble_constraints(layout.nvar());
+            let (status, it) = self.solve(layout, SettingsKind::Fast)?;
+            #[cfg(test)]
+            {
+                self.screened_solves += 1;
+            }
+            iterations += it;
+            if status != SolverStatus::Solved || !self.select_violated() {
+                return Ok((status, iterations));
+            }
+        }
+        self.select_all();
+        self.assemble_constraints(layout.nvar());
+        let (status, it) = self.solve(layout, SettingsKind::Fast)?;
+        Ok((status, iterations + it))
+    }
+
+    /// Screening rounds of a fast solve (none in the tests that compare with full solves).
+    fn screen_rounds(&self) -> usize {
+        #[cfg(test)]
+        if self.overrides.default_only || self.overrides.no_screening {
+            return 0;
+        }
+        SCREEN_ROUNDS
     }
 
     /// The sequential convex loop of the risk term, from the solution in `s.x`: accepted
@@ -371,8 +562,7 @@ impl Workspace {
             self.assemble_objective(Some(&x));
             self.s.cons.rows.truncate(base_rows);
             self.s.cons.trust(&x, delta);
-            self.assemble_constraints(layout.nvar());
-            match self.solve_with_retry(layout) {
+            match self.solve_with_retry(layout, &x) {
                 Ok(it) => iterations += it,
                 Err((_, it)) => {
                     iterations += it;
@@ -446,8 +636,11 @@ fn plan_valid(request: &PlanRequest, ws: &mut Workspace) -> PlanResult {
     let frame = Frame::new(&request.pinned, params.ts);
     ws.build(request, &setup, layout, &frame);
     ws.assemble_objective(None);
-    ws.assemble_constraints(layout.nvar());
-    let mut iterations = match ws.solve_with_retry(layout) {
+    ws.unconstrained_reference(layout);
+    let reference = std::mem::take(&mut ws.s.reference);
+    let solved = ws.solve_with_retry(layout, &reference);
+    ws.s.reference = reference;
+    let mut iterations = match solved {
         Ok(it) => it,
         Err((reason, it)) => return plan_z_result(request, Some(reason), it),
     };
@@ -579,6 +772,62 @@ mod tests {
             }
             assert!((fast.cost - reference.cost).abs() < 1e-6 * reference.cost.abs());
         }
+    }
+
+    #[test]
+    fn screened_solves_equal_full_solves() {
+        // Scenes from free driving to stopping from 15 m/s 12 m behind a stationary object,
+        // with and without the risk term; the full problem is solved with every row.
+        let params = PlannerParams::default();
+        let n = params.n;
+        let (mut compared, mut multi_round, mut fallbacks) = (0, 0, 0);
+        for (case, (&v0, &a0)) in [0.0, 6.0, 15.0]
+            .iter()
+            .flat_map(|v| [-2.0, 1.0].iter().map(move |a| (v, a)))
+            .enumerate()
+        {
+            for ahead in [12.0, 30.0, 70.0] {
+                for speed in [0.0, 8.0] {
+                    for existence in [0.3, 0.95] {
+                        for policy in [Policy::A, Policy::B, Policy::C] {
+                            let mut request = scene(policy, case % 2 == 0);
+                            request.params.risk_weight = if case == 3 { 20.0 } else { 0.0 };
+                            request.pinned = crate::initial_pins(50.0, v0, a0, &params);
+                            let origin = request.pinned[params.pin];
+                            request.objects[0].existence = existence;
+                            request.objects[0].speed = vec![speed; n];
+                            request.objects[0].mean = (0..n)
+                                .map(|i| origin + ahead + speed * i as f64 * params.ts)
+                                .collect();
+                            let mut ws = Workspace::new();
+                            let screened = plan(&request, &mut ws).unwrap();
+                            if ws.screened_solves > 1 + usize::from(case == 3) {
+                                multi_round += 1;
+                            }
+                            let mut full_ws = Workspace::new();
+                            full_ws.overrides.no_screening = true;
+                            let full = plan(&request, &mut full_ws).unwrap();
+                            assert_eq!(full_ws.screened_solves, 0);
+                            assert_eq!(screened.policy, full.policy, "{request:?}");
+                            if full.policy == Policy::Z {
+                                fallbacks += 1;
+                                continue;
+                            }
+                            for (a, b) in screened.branches.iter().zip(&full.branches) {
+                                let d = max_diff(&a.s, &b.s);
+                                assert!(d < 1e-6, "s differs by {d}: {request:?}");
+                            }
+                            let dc = (screened.cost - full.cost).abs();
+                            assert!(dc < 1e-6 * full.cost.abs().max(1.0), "cost by {dc}");
+                            compared += 1;
+                        }
+                    }
+                }
+            }
+        }
+        // The grid holds solved plans, plans Z, and screened problems that needed rows added.
+        assert!(compared > 150, "{compared}");
+        assert!(fallbacks > 0 && multi_round > 0, "{fallbacks} {multi_round}");
     }
 
     #[test]

@@ -6,7 +6,7 @@
 //!
 //! 1. the empirical distribution function of the maximum deceleration (m/s²) per plan, with
 //!    the harsh-brake bound of 4.05 m/s² marked: a curve to the left brakes less;
-//! 2. the collision rate (%) per plan with its Wilson 95 % interval and `k/n`;
+//! 2. the collision rate (%) per plan with its Wilson 95 % interval (and `k/n` under the bar);
 //! 3. the harsh-brake rate (%) per plan, likewise;
 //! 4. the empirical distribution function of the time lost (s) per plan.
 //!
@@ -291,7 +291,8 @@ fn ecdf_panel(area: &Panel<'_>, panel: &EcdfPanel) -> Result<(), String> {
     }
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
+        // Upper left, off the axis: a distribution function rarely passes there.
+        .position(SeriesLabelPosition::Coordinate(40, 8))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .label_font(("sans-serif", 13))
@@ -309,7 +310,15 @@ struct RatePanel {
 }
 
 fn rate_panel(area: &Panel<'_>, panel: &RatePanel) -> Result<(), String> {
-    let names: Vec<String> = panel.bars.iter().map(|(p, _)| p.clone()).collect();
+    // The numbers go into the axis labels, where nothing overlaps them.
+    let names: Vec<String> = panel
+        .bars
+        .iter()
+        .map(|(p, rate)| match rate.rate {
+            Some(r) => format!("{p}: {:.2} % ({}/{})", 100.0 * r, rate.count, rate.n),
+            None => format!("{p}: no runs"),
+        })
+        .collect();
     let count = panel.bars.len() as u32;
     let mut chart = ChartBuilder::on(area)
         .caption(&panel.caption, ("sans-serif", 18))
@@ -325,13 +334,11 @@ fn rate_panel(area: &Panel<'_>, panel: &RatePanel) -> Result<(), String> {
         .configure_mesh()
         .disable_x_mesh()
         .light_line_style(WHITE.mix(0.0))
-        .x_desc("plan (bar: rate; whisker: Wilson 95 % interval)")
+        .x_desc("plan: rate (count/runs); whisker: Wilson 95 % interval")
         .y_desc(panel.y_desc)
         .y_labels(6)
         .x_label_formatter(&|v| match v {
-            SegmentValue::CenterOf(i) => names
-                .get(*i as usize)
-                .map_or(String::new(), |p| plan_label(p).to_string()),
+            SegmentValue::CenterOf(i) => names.get(*i as usize).cloned().unwrap_or_default(),
             _ => String::new(),
         })
         .draw()
@@ -368,13 +375,6 @@ fn rate_panel(area: &Panel<'_>, panel: &RatePanel) -> Result<(), String> {
                 ))
                 .map_err(err)?;
         }
-        let label = format!("{:.2} % ({}/{})", r, rate.count, rate.n);
-        chart
-            .draw_series(std::iter::once(
-                EmptyElement::at((center(), hi))
-                    + Text::new(label, (-45, -20), ("sans-serif", 13).into_font()),
-            ))
-            .map_err(err)?;
     }
     Ok(())
 }

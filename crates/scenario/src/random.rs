@@ -7,6 +7,8 @@ use rand::Rng;
 use rand_distr::{Bernoulli, Distribution as _, Normal, Uniform};
 use serde::Deserialize;
 
+use phantasis_model::prob::normal_cdf;
+
 use crate::fields::{fmt_num, Kind, Rule};
 
 /// A distribution of one number of the file, written `{ dist = "uniform", min = 20, max = 60 }`.
@@ -191,32 +193,6 @@ fn normal_mass(mean: f64, std: f64, min: f64, max: f64) -> f64 {
     normal_cdf((max - mean) / std) - normal_cdf((min - mean) / std)
 }
 
-/// Standard normal cdf, Φ(z) = erfc(-z/√2)/2.
-fn normal_cdf(z: f64) -> f64 {
-    0.5 * erfc(-z / std::f64::consts::SQRT_2)
-}
-
-/// Complementary error function, Chebyshev fit of Numerical Recipes (`erfcc`, fractional
-/// error < 1.2e-7).
-fn erfc(x: f64) -> f64 {
-    let z = x.abs();
-    let t = 1.0 / (1.0 + 0.5 * z);
-    let poly = -z * z - 1.265_512_23
-        + t * (1.000_023_68
-            + t * (0.374_091_96
-                + t * (0.096_784_18
-                    + t * (-0.186_288_06
-                        + t * (0.278_868_07
-                            + t * (-1.135_203_98
-                                + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
-    let r = t * poly.exp();
-    if x >= 0.0 {
-        r
-    } else {
-        2.0 - r
-    }
-}
-
 /// A validated distribution, ready to draw from.
 #[derive(Debug, Clone)]
 pub(crate) enum Sampler {
@@ -302,13 +278,10 @@ mod tests {
     use crate::fields::Range;
 
     #[test]
-    fn erfc_matches_known_values() {
-        // erfc(0) = 1, erfc(1) = 0.157299207050285, erfc(-0.5) = 1.520499877813047.
-        assert!((erfc(0.0) - 1.0).abs() < 1e-7);
-        assert!((erfc(1.0) - 0.157_299_207_050_285).abs() < 2e-8);
-        assert!((erfc(-0.5) - 1.520_499_877_813_047).abs() < 2e-7);
-        // Φ(1.959964) = 0.975.
-        assert!((normal_cdf(1.959_964) - 0.975).abs() < 1e-6);
+    fn normal_mass_matches_known_values() {
+        // Φ(1.959964) - Φ(-1.959964) = 0.95; Φ(1) - Φ(0) = 0.341344746.
+        assert!((normal_mass(0.0, 1.0, -1.959_964, 1.959_964) - 0.95).abs() < 2e-6);
+        assert!((normal_mass(10.0, 2.0, 10.0, 12.0) - 0.341_344_746).abs() < 1e-6);
     }
 
     #[test]

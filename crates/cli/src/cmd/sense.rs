@@ -3,23 +3,13 @@
 //! debugging) the hidden origin of the detection that last updated it.
 
 use std::io::Write;
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 use phantasis_runner::model::time::micros_to_secs;
 use phantasis_runner::model::Origin;
-use phantasis_runner::planner::Workspace;
-use phantasis_runner::{draw_instance, episode, Driver};
 
-/// Arguments of `phantasis sense`.
-#[derive(Debug, clap::Args)]
-pub struct Args {
-    /// The scenario file.
-    pub file: PathBuf,
-    /// Seed of the run (its `[random]` draws and the sensor's).
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-}
+/// Arguments of `phantasis sense`: the scenario file and the run's seed.
+pub type Args = super::load::DriveArgs;
 
 fn origin(o: Origin) -> String {
     match o {
@@ -31,14 +21,7 @@ fn origin(o: Origin) -> String {
 
 /// Runs the command.
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
-    let scenario = super::load::scenario(&args.file)?;
-    let instance = draw_instance(&scenario, args.seed);
-    let record = episode(
-        &instance,
-        Driver::Free,
-        args.seed,
-        &mut Workspace::default(),
-    )?;
+    let (instance, record) = super::load::free_drive(args)?;
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     writeln!(
         out,

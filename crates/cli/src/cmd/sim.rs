@@ -1,33 +1,16 @@
 //! `phantasis sim FILE [--seed N]`: the ego drives its path at its desired speed with no
 //! planner; prints where it ended, its speed, and whether and when it hit a real object.
 
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 use phantasis_runner::model::time::micros_to_secs;
-use phantasis_runner::planner::Workspace;
-use phantasis_runner::{draw_instance, episode, Driver};
 
-/// Arguments of `phantasis sim`.
-#[derive(Debug, clap::Args)]
-pub struct Args {
-    /// The scenario file.
-    pub file: PathBuf,
-    /// Seed of the run (its `[random]` draws and the sensor's).
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-}
+/// Arguments of `phantasis sim`: the scenario file and the run's seed.
+pub type Args = super::load::DriveArgs;
 
 /// Runs the command.
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
-    let scenario = super::load::scenario(&args.file)?;
-    let instance = draw_instance(&scenario, args.seed);
-    let record = episode(
-        &instance,
-        Driver::Free,
-        args.seed,
-        &mut Workspace::default(),
-    )?;
+    let (instance, record) = super::load::free_drive(args)?;
     let last = record
         .frames
         .last()
