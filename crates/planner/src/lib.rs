@@ -40,7 +40,9 @@
 //! `planner.md`'s formulas; the variables are deviations from the constant-speed
 //! extrapolation of the pins (absolute positions are badly conditioned); a [`Workspace`]
 //! keeps one clarabel solver per problem structure and only overwrites its data between
-//! replans; and solver outcomes are data, not errors: anything but `SolverStatus::Solved`
+//! replans; the solver only sees the rows that can matter (rows near or beyond their bound
+//! at the unconstrained optimum, every cone), and every dropped row is checked on the
+//! solution and added back when violated, which keeps the optimum exact; and solver outcomes are data, not errors: anything but `SolverStatus::Solved`
 //! (after one re-solve with clarabel's default settings) or a solution that violates a row by
 //! more than 1e-6 becomes plan Z with its reason. Malformed requests are [`PlanError`]s
 //! naming the field.

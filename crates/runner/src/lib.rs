@@ -17,8 +17,10 @@ pub mod mc;
 pub mod metrics;
 pub mod plots;
 pub mod records;
+pub mod regress;
 pub mod seeds;
 pub mod stats;
+pub mod sweep;
 
 pub use episode::{episode, Driver};
 pub use error::RunError;
