@@ -33,6 +33,10 @@ enum Command {
     Plan(cmd::plan::Args),
     /// Compare plans over many seeded runs of scenarios; write records, summaries, plots, logs.
     Mc(cmd::mc::Args),
+    /// Run the Monte Carlo over a grid of detector rates; write sweep.csv and heat maps.
+    Sweep(cmd::sweep::Args),
+    /// Re-run a recorded baseline and fail on a regression of its metrics.
+    Regress(cmd::regress::Args),
 }
 
 fn main() -> ExitCode {
@@ -41,6 +45,8 @@ fn main() -> ExitCode {
         Command::Validate(args) => cmd::validate::run(&args),
         Command::Plan(args) => cmd::plan::run(&args),
         Command::Mc(args) => cmd::mc::run(&args),
+        Command::Sweep(args) => cmd::sweep::run(&args),
+        Command::Regress(args) => cmd::regress::run(&args),
         Command::Sim(args) => cmd::sim::run(&args),
         Command::Run(args) => cmd::run::run(&args),
         Command::Sense(args) => cmd::sense::run(&args),

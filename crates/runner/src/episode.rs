@@ -341,7 +341,7 @@ fn replan(input: ReplanInput<'_>) -> Result<PlanRecord, RunError> {
 
 /// The track of the suspect in one sensor record (by ground-truth origin: for logs, teaching
 /// displays and metrics only, never for the loop).
-pub fn suspect_track<'a>(record: &'a SensorRecord, suspect: Origin) -> Option<&'a Track> {
+pub fn suspect_track(record: &SensorRecord, suspect: Origin) -> Option<&Track> {
     record
         .tracks
         .iter()

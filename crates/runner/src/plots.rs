@@ -32,6 +32,12 @@ pub const CURVE_STEPS: usize = 250;
 /// Figure width and height per row, pixels.
 const SIZE: (u32, u32) = (1800, 440);
 
+/// Height of the legend strip under the title, pixels.
+const LEGEND_HEIGHT: u32 = 34;
+
+/// Colour of the harsh-brake marker.
+const MARKER: RGBColor = RGBColor(110, 110, 110);
+
 /// The colour of a plan, the same in every panel.
 fn plan_color(plan: &str) -> RGBColor {
     match plan {
@@ -150,7 +156,7 @@ pub fn scenario_svg(batch: &Batch, s: &ScenarioSummary) -> Result<String, String
     }
     let mut svg = String::new();
     {
-        let height = SIZE.1 * truths.len() as u32 + 40;
+        let height = SIZE.1 * truths.len() as u32 + 40 + LEGEND_HEIGHT;
         let root = SVGBackend::with_string(&mut svg, (SIZE.0, height)).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
         let plan_names: Vec<String> = plans.iter().map(|p| p.to_string()).collect();
@@ -167,7 +173,9 @@ pub fn scenario_svg(batch: &Batch, s: &ScenarioSummary) -> Result<String, String
             }
         );
         let body = root.titled(&title, ("sans-serif", 26)).map_err(err)?;
-        let panels = body.split_evenly((truths.len(), 4));
+        let (strip, grid) = body.split_vertically(LEGEND_HEIGHT);
+        legend(&strip, &plan_names)?;
+        let panels = grid.split_evenly((truths.len(), 4));
         for (row, &real) in truths.iter().enumerate() {
             let truth = if real {
                 "real suspect"
@@ -193,7 +201,7 @@ pub fn scenario_svg(batch: &Batch, s: &ScenarioSummary) -> Result<String, String
                     x_desc: "max deceleration (m/s²)",
                     x_range: decel_range,
                     curves: curves(|m| m.max_decel),
-                    marker: Some((comfort::MAX_DECEL_MPS2, "harsh brake 4.05 m/s²")),
+                    marker: Some((comfort::MAX_DECEL_MPS2, " harsh brake 4.05 m/s²")),
                 },
             )?;
             let groups: Vec<&Group> = s.groups.iter().filter(|g| g.suspect_real == real).collect();
@@ -247,8 +255,20 @@ struct EcdfPanel {
 
 fn ecdf_panel(area: &Panel<'_>, panel: &EcdfPanel) -> Result<(), String> {
     let (x0, x1) = panel.x_range;
+    let counts: Vec<String> = panel
+        .curves
+        .iter()
+        .map(|(_, v)| v.len().to_string())
+        .collect();
+    let same = counts.windows(2).all(|w| w[0] == w[1]);
+    let n = if same {
+        counts.first().cloned().unwrap_or_default()
+    } else {
+        counts.join("/")
+    };
+    let caption = format!("{} (n = {n} per plan)", panel.caption);
     let mut chart = ChartBuilder::on(area)
-        .caption(&panel.caption, ("sans-serif", 18))
+        .caption(&caption, ("sans-serif", 18))
         .margin(12)
         .x_label_area_size(45)
         .y_label_area_size(55)
@@ -264,40 +284,54 @@ fn ecdf_panel(area: &Panel<'_>, panel: &EcdfPanel) -> Result<(), String> {
         .draw()
         .map_err(err)?;
     if let Some((x, label)) = panel.marker {
-        let gray = RGBColor(120, 120, 120);
         chart
             .draw_series(DashedLineSeries::new(
                 vec![(x, 0.0), (x, 1.02)],
                 6,
                 4,
-                gray.stroke_width(1),
+                MARKER.stroke_width(1),
             ))
-            .map_err(err)?
-            .label(label)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], gray));
+            .map_err(err)?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                label,
+                (x, 0.05),
+                ("sans-serif", 12).into_font().color(&MARKER),
+            )))
+            .map_err(err)?;
     }
     for (plan, values) in &panel.curves {
-        let color = plan_color(plan);
         chart
             .draw_series(LineSeries::new(
                 ecdf_steps(values, x0, x1),
-                color.stroke_width(2),
+                plan_color(plan).stroke_width(2),
             ))
-            .map_err(err)?
-            .label(format!("{} n={}", plan_label(plan), values.len()))
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-            });
+            .map_err(err)?;
     }
-    chart
-        .configure_series_labels()
-        // Upper left, off the axis: a distribution function rarely passes there.
-        .position(SeriesLabelPosition::Coordinate(40, 8))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 13))
-        .draw()
+    Ok(())
+}
+
+/// One legend for the whole figure, in a strip of its own under the title, so that it
+/// covers no data.
+fn legend(area: &Panel<'_>, plans: &[String]) -> Result<(), String> {
+    let (width, height) = area.dim_in_pixel();
+    let slot = 320;
+    let x_start = (width as i32 - slot * plans.len() as i32) / 2;
+    let y = height as i32 / 2;
+    for (i, plan) in plans.iter().enumerate() {
+        let x = x_start + slot * i as i32;
+        area.draw(&PathElement::new(
+            vec![(x, y), (x + 40, y)],
+            plan_color(plan).stroke_width(3),
+        ))
         .map_err(err)?;
+        area.draw(&Text::new(
+            format!("plan {}", plan_label(plan)),
+            (x + 50, y - 8),
+            ("sans-serif", 16),
+        ))
+        .map_err(err)?;
+    }
     Ok(())
 }
 

@@ -109,11 +109,7 @@ pub fn platform() -> Platform {
         }
     }
     Platform {
-        target: format!(
-            "{}-{}-{env}",
-            std::env::consts::ARCH,
-            std::env::consts::OS
-        ),
+        target: format!("{}-{}-{env}", std::env::consts::ARCH, std::env::consts::OS),
         fp_hash: format!("{:016x}", fnv1a64(&bytes)),
     }
 }
@@ -407,14 +403,19 @@ fn rate_text(r: &RateStat) -> String {
 }
 
 fn mean_text(m: &MeanStat) -> String {
-    m.mean
-        .map_or("none".to_string(), |v| format!("{} (n {})", fmt_f64(v), m.n))
+    m.mean.map_or("none".to_string(), |v| {
+        format!("{} (n {})", fmt_f64(v), m.n)
+    })
 }
 
 /// Compares the new measurements with the baseline's by the rule of the module docs;
 /// `same_platform` selects exact comparison. Returns every difference, in baseline order
 /// (groups missing from either side are regressions).
-pub fn compare(baseline: &[ScenarioStat], new: &[ScenarioStat], same_platform: bool) -> Vec<Change> {
+pub fn compare(
+    baseline: &[ScenarioStat],
+    new: &[ScenarioStat],
+    same_platform: bool,
+) -> Vec<Change> {
     let mut changes = Vec::new();
     for old_s in baseline {
         let new_s = new.iter().find(|s| s.scenario == old_s.scenario);
@@ -469,7 +470,13 @@ pub fn compare(baseline: &[ScenarioStat], new: &[ScenarioStat], same_platform: b
             }
             for (name, r1) in &old.rates {
                 let Some(r2) = g.rates.get(name) else {
-                    changes.push(change(name, rate_text(r1), "missing".into(), None, Verdict::Regression));
+                    changes.push(change(
+                        name,
+                        rate_text(r1),
+                        "missing".into(),
+                        None,
+                        Verdict::Regression,
+                    ));
                     continue;
                 };
                 if r1 == r2 {
@@ -488,7 +495,13 @@ pub fn compare(baseline: &[ScenarioStat], new: &[ScenarioStat], same_platform: b
             }
             for (name, m1) in &old.means {
                 let Some(m2) = g.means.get(name) else {
-                    changes.push(change(name, mean_text(m1), "missing".into(), None, Verdict::Regression));
+                    changes.push(change(
+                        name,
+                        mean_text(m1),
+                        "missing".into(),
+                        None,
+                        Verdict::Regression,
+                    ));
                     continue;
                 };
                 if m1 == m2 {
@@ -613,10 +626,7 @@ pub fn read_baseline(path: &Path) -> Result<Baseline, RegressError> {
     if baseline.format != BASELINE_FORMAT {
         return Err(RegressError::Format {
             path: path.to_path_buf(),
-            message: format!(
-                "format `{}`, expected `{BASELINE_FORMAT}`",
-                baseline.format
-            ),
+            message: format!("format `{}`, expected `{BASELINE_FORMAT}`", baseline.format),
         });
     }
     Ok(baseline)

@@ -108,8 +108,8 @@ impl Cell {
         if let Some(prior) = self.prior {
             instance.tracker.birth_prior = prior;
         }
-        instance.tracker.assumed_rates = (self.assumed_tp.is_some() || self.assumed_fp.is_some())
-            .then(|| self.assumed());
+        instance.tracker.assumed_rates =
+            (self.assumed_tp.is_some() || self.assumed_fp.is_some()).then(|| self.assumed());
     }
 
     /// The other axes than tp × fp, which select a figure's row.
@@ -142,7 +142,10 @@ fn grid_error(flag: &'static str, message: String) -> SweepError {
 /// Parses a comma-separated list of numbers for `flag` (empty items are errors).
 pub fn parse_list(flag: &'static str, text: &str) -> Result<Vec<f64>, SweepError> {
     if text.trim().is_empty() {
-        return Err(grid_error(flag, "empty list (expected numbers, e.g. 0.7,0.9)".into()));
+        return Err(grid_error(
+            flag,
+            "empty list (expected numbers, e.g. 0.7,0.9)".into(),
+        ));
     }
     text.split(',')
         .map(|item| {
@@ -156,16 +159,29 @@ pub fn parse_list(flag: &'static str, text: &str) -> Result<Vec<f64>, SweepError
         .collect()
 }
 
+/// An axis as checked: flag, values, the test each value must pass, the reason it fails.
+type Axis<'a> = (
+    &'static str,
+    Option<&'a Vec<f64>>,
+    &'a dyn Fn(f64) -> bool,
+    &'a str,
+);
+
 impl Grid {
     /// Checks every axis; returns every problem, each naming its flag.
     pub fn validate(&self) -> Vec<SweepError> {
         let mut problems = Vec::new();
         let probability = |x: f64| x.is_finite() && (0.0..=1.0).contains(&x);
         let prior_ok = |x: f64| x.is_finite() && x > 0.0 && x < 1.0;
-        let axes: [(&'static str, Option<&Vec<f64>>, &dyn Fn(f64) -> bool, &str); 5] = [
+        let axes: [Axis<'_>; 5] = [
             ("--tp", Some(&self.tp), &probability, "is outside [0, 1]"),
             ("--fp", Some(&self.fp), &probability, "is outside [0, 1]"),
-            ("--prior", self.prior.as_ref(), &prior_ok, "is outside (0, 1)"),
+            (
+                "--prior",
+                self.prior.as_ref(),
+                &prior_ok,
+                "is outside (0, 1)",
+            ),
             (
                 "--assumed-tp",
                 self.assumed_tp.as_ref(),
@@ -315,7 +331,11 @@ pub struct SetSummary {
 impl SetSummary {
     fn of(runs: &[&Metrics]) -> SetSummary {
         let mean = |get: fn(&Metrics) -> f64| {
-            let values: Vec<f64> = runs.iter().map(|m| get(m)).filter(|v| v.is_finite()).collect();
+            let values: Vec<f64> = runs
+                .iter()
+                .map(|m| get(m))
+                .filter(|v| v.is_finite())
+                .collect();
             Mean::of(&values)
         };
         SetSummary {
@@ -662,10 +682,15 @@ fn draw_panels(
     let rows = panels.len().div_ceil(columns.max(1)).max(1);
     let mut svg = String::new();
     {
-        let size = ((PANEL.0 * columns as u32).max(1000), PANEL.1 * rows as u32 + 50);
+        let size = (
+            (PANEL.0 * columns as u32).max(1000),
+            PANEL.1 * rows as u32 + 50,
+        );
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&e))?;
-        let body = root.titled(title, ("sans-serif", 20)).map_err(|e| err(&e))?;
+        let body = root
+            .titled(title, ("sans-serif", 20))
+            .map_err(|e| err(&e))?;
         let areas = body.split_evenly((rows, columns));
         for (panel, area) in panels.iter().zip(areas.iter()) {
             let (nx, ny) = (tp.len() as u32, fp.len() as u32);
@@ -730,7 +755,11 @@ fn heat_color(value: f64, top: f64) -> RGBColor {
     RGBColor(mix(255.0, 180.0), mix(255.0, 20.0), mix(255.0, 30.0))
 }
 
-fn rate_heatmaps(sweep: &Sweep, what: &str, get: fn(&SetSummary) -> &Rate) -> Result<String, String> {
+fn rate_heatmaps(
+    sweep: &Sweep,
+    what: &str,
+    get: fn(&SetSummary) -> &Rate,
+) -> Result<String, String> {
     let (tp, fp) = axis_values(sweep);
     let top = sweep
         .rows
@@ -741,7 +770,10 @@ fn rate_heatmaps(sweep: &Sweep, what: &str, get: fn(&SetSummary) -> &Rate) -> Re
     let mut panels = Vec::new();
     for slice in slices(sweep) {
         for (truth, pick) in [
-            ("phantom runs", (|r: &CellRow| &r.phantom) as fn(&CellRow) -> &SetSummary),
+            (
+                "phantom runs",
+                (|r: &CellRow| &r.phantom) as fn(&CellRow) -> &SetSummary,
+            ),
             ("real runs", |r: &CellRow| &r.real),
         ] {
             for &plan in &sweep.settings.plans {
@@ -754,7 +786,12 @@ fn rate_heatmaps(sweep: &Sweep, what: &str, get: fn(&SetSummary) -> &Rate) -> Re
                         let iy = fp.iter().position(|&y| y == r.cell.fp)?;
                         let rate = get(pick(r));
                         Some(match rate.rate {
-                            Some(v) => (ix, iy, heat_color(v, top), format!("{:.1} %", 100.0 * v)),
+                            Some(v) => (
+                                ix,
+                                iy,
+                                heat_color(v, top),
+                                format!("{:.1} % ({}/{})", 100.0 * v, rate.count, rate.n),
+                            ),
                             None => (ix, iy, RGBColor(220, 220, 220), "no runs".to_string()),
                         })
                     })

@@ -3,7 +3,9 @@
 mod load;
 pub mod mc;
 pub mod plan;
+pub mod regress;
 pub mod run;
 pub mod sense;
 pub mod sim;
+pub mod sweep;
 pub mod validate;

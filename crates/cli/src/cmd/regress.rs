@@ -1,0 +1,314 @@
+//! `phantasis regress --baseline FILE [--update [SCENARIO...] [--runs N] [--plans A,B,C]
+//! [--seed S]] [--threads K]`: the regression gate (`phantasis_runner::regress`).
+//!
+//! Without `--update`: re-runs the configuration recorded in FILE, prints a table of every
+//! number that changed, checks the invariants, and exits 1 on a regression, a violated
+//! invariant, a failed run or a scenario file whose content hash differs from the recorded
+//! one (nothing runs then); 0 otherwise. With `--update`: runs the recorded configuration,
+//! or the one given by the flags (a new baseline needs scenarios and `--runs`), and rewrites
+//! FILE atomically; exits 1 when an invariant is violated or a run failed (FILE is written
+//! all the same). Input faults exit 2.
+
+use std::path::{Component, Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::AtomicBool;
+
+use anyhow::{anyhow, Context};
+use phantasis_runner::mc::{self, Control, McSettings};
+use phantasis_runner::regress::{self, Baseline, Config, ScenarioRef, Verdict};
+use phantasis_runner::scenario::Scenario;
+
+/// Flags of `phantasis regress`, as parsed (no I/O).
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The baseline file.
+    #[arg(long)]
+    pub baseline: PathBuf,
+    /// Rewrite the baseline from a new run (after a deliberate change).
+    #[arg(long)]
+    pub update: bool,
+    /// Scenario files of a new configuration (only with --update).
+    #[arg(value_name = "SCENARIO")]
+    pub scenarios: Vec<PathBuf>,
+    /// Runs per scenario of a new configuration (only with --update).
+    #[arg(long)]
+    pub runs: Option<u64>,
+    /// Plans of a new configuration, comma-separated (only with --update).
+    #[arg(long)]
+    pub plans: Option<String>,
+    /// Base seed of a new configuration (only with --update).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Worker threads (default: all cores; results do not depend on it).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+/// `file` relative to `dir`, `/`-separated.
+fn relative(dir: &Path, file: &Path) -> anyhow::Result<String> {
+    let d = dir
+        .canonicalize()
+        .with_context(|| format!("{}: cannot be resolved", dir.display()))?;
+    let f = file
+        .canonicalize()
+        .with_context(|| format!("{}: cannot be resolved", file.display()))?;
+    let dc: Vec<Component> = d.components().collect();
+    let fc: Vec<Component> = f.components().collect();
+    let common = dc.iter().zip(&fc).take_while(|(a, b)| a == b).count();
+    let mut parts: Vec<String> = vec!["..".to_string(); dc.len() - common];
+    parts.extend(
+        fc[common..]
+            .iter()
+            .map(|c| c.as_os_str().to_string_lossy().into_owned()),
+    );
+    Ok(parts.join("/"))
+}
+
+/// Runs the command.
+pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
+    let dir = args
+        .baseline
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."))
+        .to_path_buf();
+    let existing = if args.baseline.exists() {
+        Some(regress::read_baseline(&args.baseline)?)
+    } else {
+        None
+    };
+    let mut problems = Vec::new();
+    let new_config = !args.scenarios.is_empty()
+        || args.runs.is_some()
+        || args.plans.is_some()
+        || args.seed.is_some();
+    if new_config && !args.update {
+        problems.push(
+            "SCENARIO, --runs, --plans and --seed set a new configuration: only with --update"
+                .to_string(),
+        );
+    }
+    if existing.is_none() && !args.update {
+        problems.push(format!(
+            "--baseline {}: does not exist; create it with --update SCENARIO... --runs N",
+            args.baseline.display()
+        ));
+    }
+    if existing.is_none() && (args.scenarios.is_empty() || args.runs.is_none()) && args.update {
+        problems.push(format!(
+            "--baseline {}: does not exist; a new baseline needs SCENARIO files and --runs",
+            args.baseline.display()
+        ));
+    }
+    let plans = args
+        .plans
+        .as_ref()
+        .map(|p| super::sweep::parse_plans(p, &mut problems));
+    if args.runs == Some(0) {
+        problems.push("--runs: 0 runs: must be at least 1".into());
+    }
+    if args.threads == Some(0) {
+        problems.push("--threads: 0 threads: must be at least 1".into());
+    }
+    if !problems.is_empty() {
+        return Err(anyhow!(problems.join("\n")));
+    }
+    let recorded = existing.as_ref().map(|b| &b.config);
+    let files: Vec<PathBuf> = if args.scenarios.is_empty() {
+        recorded
+            .map(|c| c.scenarios.iter().map(|s| dir.join(&s.path)).collect())
+            .unwrap_or_default()
+    } else {
+        args.scenarios.clone()
+    };
+    let mut scenarios = Vec::new();
+    for file in &files {
+        match Scenario::load(file) {
+            Ok(s) => scenarios.push(s),
+            Err(e) => problems.push(e.to_string()),
+        }
+    }
+    if problems.is_empty() {
+        if let Err(e) = mc::sort_scenarios(&scenarios) {
+            problems.push(e.to_string());
+        }
+    }
+    if !problems.is_empty() {
+        return Err(anyhow!(problems.join("\n")));
+    }
+    let settings = McSettings {
+        runs: args.runs.or(recorded.map(|c| c.runs)).unwrap_or(1),
+        plans: plans
+            .or(recorded.map(|c| c.plans.clone()))
+            .unwrap_or_else(|| McSettings::default().plans),
+        threads: args
+            .threads
+            .unwrap_or_else(|| McSettings::default().threads),
+        base_seed: args.seed.or(recorded.map(|c| c.base_seed)).unwrap_or(0),
+        log_worst: 0,
+    };
+    settings.validate()?;
+
+    if let (false, Some(config)) = (args.update, recorded) {
+        let mut stale = Vec::new();
+        for r in &config.scenarios {
+            let loaded = scenarios
+                .iter()
+                .find(|s| Path::new(s.origin()) == dir.join(&r.path));
+            let hash = loaded.map(|s| s.content_hash()).unwrap_or_default();
+            if hash != r.content_hash || loaded.is_some_and(|s| s.name() != r.name) {
+                stale.push(format!(
+                    "  {} ({}): content hash {} differs from the baseline's {}",
+                    r.path, r.name, hash, r.content_hash
+                ));
+            }
+        }
+        if !stale.is_empty() {
+            eprintln!(
+                "phantasis: scenario files changed since the baseline was recorded:\n{}\n\
+                 the baseline no longer describes them; after a deliberate change run \
+                 `phantasis regress --baseline {} --update`",
+                stale.join("\n"),
+                args.baseline.display()
+            );
+            return Ok(ExitCode::from(1));
+        }
+    }
+
+    let stop = AtomicBool::new(false);
+    let tick = || {};
+    let control = Control {
+        stop: &stop,
+        progress: &tick,
+    };
+    let batch = mc::run_batch(&scenarios, &settings, control, mc::simulate)?;
+    let measured = regress::round_trip(&regress::measure(&batch));
+    let violations = regress::invariants(&batch);
+    let failed = batch.failed().count();
+    let platform = regress::platform();
+
+    let mut code = ExitCode::SUCCESS;
+    if args.update {
+        std::fs::create_dir_all(&dir)
+            .with_context(|| format!("{}: cannot be created", dir.display()))?;
+        let mut refs = Vec::new();
+        for info in &batch.scenarios {
+            refs.push(ScenarioRef {
+                path: relative(&dir, Path::new(&info.file))?,
+                name: info.name.clone(),
+                content_hash: info.content_hash.clone(),
+            });
+        }
+        let baseline = Baseline {
+            format: regress::BASELINE_FORMAT.to_string(),
+            platform,
+            config: Config {
+                scenarios: refs,
+                runs: settings.runs,
+                plans: batch.settings.plans.clone(),
+                base_seed: settings.base_seed,
+            },
+            scenarios: measured,
+        };
+        regress::write_baseline(&args.baseline, &baseline)?;
+        println!(
+            "{}: {} scenarios × {} plans × {} runs recorded",
+            args.baseline.display(),
+            baseline.config.scenarios.len(),
+            baseline.config.plans.len(),
+            baseline.config.runs
+        );
+    } else if let Some(old) = &existing {
+        let same = old.platform == platform;
+        let changes = regress::compare(&old.scenarios, &measured, same);
+        let compared: usize = old
+            .scenarios
+            .iter()
+            .flat_map(|s| &s.groups)
+            .map(|g| g.rates.len() + g.means.len() + 2)
+            .sum();
+        println!(
+            "platform: {} {} ({}: {})",
+            platform.target,
+            platform.fp_hash,
+            if same {
+                "same as the baseline's, numbers must match exactly"
+            } else {
+                "differs from the baseline's"
+            },
+            if same {
+                "any worse difference is a regression".to_string()
+            } else {
+                format!(
+                    "{} {}; 99 % tests",
+                    old.platform.target, old.platform.fp_hash
+                )
+            }
+        );
+        if changes.is_empty() {
+            println!("no number changed ({compared} compared)");
+        } else {
+            println!(
+                "{:<22} {:<4} {:<8} {:<14} {:<30} {:<30} {:>8}  verdict",
+                "scenario", "plan", "suspect", "metric", "baseline", "new", "z"
+            );
+            for c in &changes {
+                println!(
+                    "{:<22} {:<4} {:<8} {:<14} {:<30} {:<30} {:>8}  {}",
+                    c.scenario,
+                    c.plan.to_string(),
+                    if c.suspect_real { "real" } else { "phantom" },
+                    c.metric,
+                    c.baseline,
+                    c.new,
+                    c.z.map_or("-".to_string(), |z| format!("{z:.2}")),
+                    c.verdict
+                );
+            }
+        }
+        let regressions: Vec<_> = changes
+            .iter()
+            .filter(|c| c.verdict == Verdict::Regression)
+            .collect();
+        if !regressions.is_empty() {
+            let names: Vec<String> = regressions
+                .iter()
+                .map(|c| {
+                    let truth = if c.suspect_real { "real" } else { "phantom" };
+                    format!("{} {} {truth} {}", c.scenario, c.plan, c.metric)
+                })
+                .collect();
+            eprintln!(
+                "phantasis: {} regressions: {}",
+                regressions.len(),
+                names.join(", ")
+            );
+            code = ExitCode::from(1);
+        } else if !changes.is_empty() {
+            println!("no regression; `--update` records the new numbers");
+        }
+    }
+    for v in &violations {
+        eprintln!(
+            "phantasis: invariant violated in {}: {}",
+            v.scenario, v.message
+        );
+        code = ExitCode::from(1);
+    }
+    if violations.is_empty() {
+        println!("invariants hold: C collides no more than B (McNemar, 1 %), C brakes harshly less than B on phantom runs");
+    }
+    if failed > 0 {
+        eprintln!("phantasis: {failed} runs failed:");
+        for row in batch.failed() {
+            if let mc::Outcome::Failed(m) = &row.outcome {
+                eprintln!(
+                    "  {} plan {} run {} seed {}: {m}",
+                    row.scenario, row.plan, row.run_index, row.seed
+                );
+            }
+        }
+        code = ExitCode::from(1);
+    }
+    Ok(code)
+}
