@@ -123,7 +123,9 @@ pub struct TrackerSettings {
     /// The rates the existence filter assumes; `None` means the sensor's true rates.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub assumed_rates: Option<DetectorRates>,
-    /// Standard deviation of the white-acceleration process noise per axis, m/s².
+    /// Standard deviation of the white-acceleration process noise per axis, m/s². The
+    /// default, 3, lets a track follow a vehicle braking at 8 m/s² inside its gate (with 1 a
+    /// hard-braking lead leaves the gate and its track coasts on at the old speed).
     pub accel_noise_mps2: f64,
     /// Standard deviation of a track's along-path speed used in prediction growth, m/s.
     pub speed_std_mps: f64,
@@ -137,7 +139,7 @@ impl Default for TrackerSettings {
             p_delete: 0.02,
             gate_chi2: 9.21,
             assumed_rates: None,
-            accel_noise_mps2: 1.0,
+            accel_noise_mps2: 3.0,
             speed_std_mps: 0.5,
         }
     }

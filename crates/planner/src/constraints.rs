@@ -4,9 +4,10 @@
 //!   `i = 0..n-3` (only rows with a free point);
 //! - gap `s_i + time_gap · v_i <= lo_i - d0` at a branch's free indices where the object is
 //!   present (`v_{n-2}` at the last index);
-//! - Plan Z, `i = P..2P-1`: with `y_i = lo_i + stop_i - d0 - s_i - t_react · v_i`,
+//! - Plan Z, `i = P..2P-1`: with `y_i = Z_i - d0 - s_i - t_react · v_i`,
 //!   `‖(√2 · v_i, y_i - b_safe)‖₂ <= y_i + b_safe`, i.e. `v_i² <= 2 · b_safe · y_i`,
-//!   where `stop_i = max(u_i, 0)² / (2 · b_obj)`;
+//!   where the object's stopping bound is `Z_i = min_{j=0..=i} (lo_j + stop_j)`,
+//!   `stop_j = max(u_j, 0)² / (2 · b_obj)` (see [`stop_bound`]);
 //! - the trust region `|x_c - x̄_c| <= Δ` of the sequential convex loop.
 //!
 //! The same rows check a returned solution: a row violated by more than 1e-6 relative to
@@ -79,6 +80,26 @@ pub(crate) fn lower_bound(
     frame: &Frame,
 ) -> f64 {
     object.mean[i] - params.truncation_k * object.std[i] - frame.origin
+}
+
+/// The point an object stops at, at the earliest, as seen from index i: `Z_i = min_{j=0..=i}
+/// (lo_j + max(u_j, 0)²/(2 b_obj))`, m (absolute).
+///
+/// `planner.md` writes `lo_i + stop_i`: the object's position predicted for `t_i` plus its
+/// braking distance from there. The prediction extrapolates the object's speed from the
+/// observation at `t_0`, so that bound assumes the object does not brake before `t_i`; an
+/// object that brakes at `b_obj` from `t_0` on stops `u·(t_i - t_0)` earlier. Its earliest
+/// stopping point from any `t_j` is `lo_j + stop_j` (braking from `t_0` or later ends no
+/// earlier than braking from `t_0` does), so the minimum over `j <= i` is the bound that holds
+/// whatever the object does after the observation (Shalev-Shwartz et al.'s responsibility
+/// rule). For a stationary object (`u = 0`) it is `min_j lo_j = lo_i`, as written.
+pub(crate) fn stop_bound(object: &ObjectPrediction, i: usize, params: &PlannerParams) -> f64 {
+    (0..=i)
+        .map(|j| {
+            let u = object.speed[j].max(0.0);
+            object.mean[j] - params.truncation_k * object.std[j] + u * u / (2.0 * params.b_obj)
+        })
+        .fold(f64::INFINITY, f64::min)
 }
 
 impl Constraints {
@@ -176,9 +197,7 @@ impl Constraints {
             if !object.is_present(i) {
                 continue;
             }
-            let u = object.speed[i].max(0.0);
-            let bound =
-                lower_bound(object, i, params, frame) + u * u / (2.0 * params.b_obj) - params.d0;
+            let bound = stop_bound(object, i, params) - frame.origin - params.d0;
             // y = bound - s_i - t_react (s_{i+1} - s_i)/ts
             let y = Lin::new(layout, frame, 0, &[(i, r - 1.0), (i + 1, -r)]).plus(bound);
             let v = Lin::new(
@@ -216,6 +235,43 @@ impl Constraints {
         }
     }
 
+    /// Why the rows cannot all hold, when the full brake `brake` ([`Frame::full_brake`])
+    /// violates one: every row is then violated by every point that keeps `a_i >= a_min`
+    /// and `v_i >= 0`. Speed-limit, gap and Plan-Z rows grow with `s_i` and `v_i >= 0`, and
+    /// the full brake has the smallest of both at every index; it meets the other rows
+    /// (`a_min <= a_i <= 0 <= a_max`, `v_i >= 0`) itself. So the full brake is feasible
+    /// exactly when the problem is (trust rows excepted: call this before the risk loop).
+    /// `None` when the full brake meets every row and cone to [`CHECK_TOL`].
+    ///
+    /// [`Frame::full_brake`]: crate::grid::Frame::full_brake
+    pub fn infeasibility(&self, brake: &[f64], names: &[&str]) -> Option<String> {
+        let monotone = |kind: Kind| matches!(kind, Kind::SpeedMax | Kind::Gap(_) | Kind::PlanZ(_));
+        self.violation(brake, names)?;
+        for row in &self.rows {
+            let excess = row.lin.eval(brake) - row.upper;
+            let scale = 1.0 + row.lin.magnitude(brake) + row.upper.abs();
+            if excess > CHECK_TOL * scale && monotone(row.kind) {
+                let (branch, i) = row.at;
+                return Some(format!(
+                    "infeasible: even a full brake at a_min violates {:?} at index {i} of branch {} by {excess:.3e}",
+                    row.kind, names[branch]
+                ));
+            }
+        }
+        for cone in &self.cones {
+            let [t, u1, u2] = cone.parts.map(|p| p.eval(brake));
+            let excess = u1.hypot(u2) - t;
+            let scale = 1.0 + t.abs() + u1.hypot(u2);
+            if excess > CHECK_TOL * scale {
+                return Some(format!(
+                    "infeasible: even a full brake at a_min violates {:?} at index {} by {excess:.3e}",
+                    cone.kind, cone.index
+                ));
+            }
+        }
+        None
+    }
+
     /// The first row or cone violated at x by more than [`CHECK_TOL`] relative to the
     /// magnitude of its terms, described in words.
     pub fn violation(&self, x: &[f64], names: &[&str]) -> Option<String> {
@@ -242,5 +298,42 @@ impl Constraints {
             }
         }
         None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_stop_bound_holds_when_a_lead_brakes_right_after_the_observation() {
+        // A lead observed at 40 m with 10 m/s, predicted at constant speed (std 0.2 m): at
+        // t_3 = 0.3 s the prediction is 43 m, and lo_3 + u²/(2 b_obj) = 42.4 + 100/16
+        // = 48.65 m. Braking at 8 m/s² from t_0 it stops at 40 + 6.25 = 46.25 m, and
+        // lo_0 + stop_0 = 39.4 + 6.25 = 45.65 m is the bound at every index.
+        let params = PlannerParams::default();
+        let n = params.n;
+        let lead = ObjectPrediction {
+            id: 1,
+            existence: 1.0,
+            mean: (0..n).map(|i| 40.0 + 10.0 * i as f64 * params.ts).collect(),
+            std: vec![0.2; n],
+            speed: vec![10.0; n],
+            present: None,
+        };
+        for i in 0..4 {
+            assert!((stop_bound(&lead, i, &params) - 45.65).abs() < 1e-12);
+        }
+        // A stationary object whose std grows: the bound is lo_i itself, 30 - 3·(0.1 + 0.1 i).
+        let wall = ObjectPrediction {
+            speed: vec![0.0; n],
+            mean: vec![30.0; n],
+            std: (0..n).map(|i| 0.1 + 0.1 * i as f64).collect(),
+            ..lead
+        };
+        for i in 0..4 {
+            let expect = 30.0 - 3.0 * (0.1 + 0.1 * i as f64);
+            assert!((stop_bound(&wall, i, &params) - expect).abs() < 1e-12);
+        }
     }
 }

@@ -120,6 +120,30 @@ impl Frame {
         self.v_pin * (i - self.pin) as f64 * self.ts
     }
 
+    /// The full brake from the pins in the variables of a layout: every branch follows
+    ///
+    /// ```text
+    /// d_i = max(2 d_{i-1} - d_{i-2} + a_min ts², d_{i-1}),   i = P+1..n-1,
+    /// ```
+    ///
+    /// the pointwise smallest positions and speeds that `a_i >= a_min` and `v_i >= 0` allow
+    /// (by induction, `v_i >= max(v_{i-1} + a_min ts, 0)`).
+    pub fn full_brake(&self, layout: Layout, a_min: f64) -> Vec<f64> {
+        let mut x = vec![0.0; layout.nvar()];
+        let step = a_min * self.ts * self.ts;
+        for branch in 0..layout.branches {
+            let (mut prev2, mut prev) = (self.pinned_rel[self.pin - 1], self.pinned_rel[self.pin]);
+            for i in self.pin + 1..layout.n {
+                let d = (2.0 * prev - prev2 + step).max(prev);
+                if let Some(c) = layout.col(branch, i) {
+                    x[c] = d - self.base(i);
+                }
+                (prev2, prev) = (prev, d);
+            }
+        }
+        x
+    }
+
     /// The relative sequence `d_0..d_{n-1}` of one branch from the solution `x`.
     pub fn sequence(&self, layout: Layout, branch: usize, x: &[f64]) -> Vec<f64> {
         (0..layout.n)

@@ -16,8 +16,12 @@
 //! 0 <= v_i <= v_max,   a_min <= a_i <= a_max,
 //! s_i <= lo_i - d0 - time_gap · v_i          (gap to every object the branch treats as real)
 //! ‖(√2 v_i, y_i - b_safe)‖₂ <= y_i + b_safe,  i = P..2P-1   (Plan Z: a full brake stays possible)
-//! y_i = lo_i + u_i²/(2 b_obj) - d0 - s_i - t_react · v_i,    lo_i = mean_i - k · std_i
+//! y_i = Z_i - d0 - s_i - t_react · v_i,   Z_i = min_{j<=i} (lo_j + u_j²/(2 b_obj)),
+//! lo_i = mean_i - k · std_i
 //! ```
+//!
+//! (`planner.md` writes `Z_i = lo_i + u_i²/(2 b_obj)`; the minimum over `j <= i` makes the
+//! bound hold when the object brakes before `t_i`, see `constraints::stop_bound`.)
 //!
 //! The Plan-Z rows are the exact second-order cones `v_i² <= 2 b_safe y_i`
 //! (`SecondOrderConeT(3)`), not a linearization. Policy A treats only confirmed objects
@@ -53,6 +57,7 @@
 //! object, eq. 5, the brake profile), `risk` (the risk term and its convexification),
 //! `solve` (clarabel, the workspace, the fallback rules) and `validate` (the request).
 
+mod active;
 mod constraints;
 mod cost;
 mod grid;

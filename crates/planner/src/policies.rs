@@ -258,8 +258,7 @@ pub(crate) fn inside_stopping_distance(
         if !o.is_present(pin) {
             return None;
         }
-        let u = o.speed[pin].max(0.0);
-        let bound = lo(o, pin, params) + u * u / (2.0 * params.b_obj) - params.d0;
+        let bound = crate::constraints::stop_bound(o, pin, params) - params.d0;
         (stop_at > bound).then(|| {
             format!(
                 "object {} is inside the pinned stopping distance: stopping point {stop_at:.3} m is beyond its bound {bound:.3} m",

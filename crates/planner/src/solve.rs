@@ -24,6 +24,7 @@ use clarabel::qdldl::QDLDLFactorisation;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use phantasis_model::{PlanRequest, PlanResult, Policy};
 
+use crate::active::ActiveSet;
 use crate::constraints::{Constraints, Kind, Row};
 use crate::cost::{self, branch_cost, Pattern, Residual};
 use crate::grid::{derivatives, Frame, Layout};
@@ -130,6 +131,8 @@ struct Scratch {
     p_reg: Vec<f64>,
     p_all: Vec<usize>,
     ldl: Option<(Layout, QDLDLFactorisation<f64>)>,
+    /// Buffers of the active-set solve.
+    active: ActiveSet,
 }
 
 /// Reusable scratch of the planner: one persistent clarabel solver per problem structure
@@ -140,6 +143,7 @@ pub struct Workspace {
     cache: Vec<Cached>,
     clock: u64,
     s: Scratch,
+    interior_point_only: bool,
     #[cfg(test)]
     pub(crate) overrides: Overrides,
     #[cfg(test)]
@@ -147,6 +151,12 @@ pub struct Workspace {
     /// Screened solves since the workspace was made.
     #[cfg(test)]
     pub(crate) screened_solves: usize,
+    /// Plans solved by the certified active-set solve since the workspace was made.
+    #[cfg(test)]
+    pub(crate) active_set_solves: usize,
+    /// The working-set changes of each certified active-set solve.
+    #[cfg(test)]
+    pub(crate) active_set_steps: Vec<usize>,
 }
 
 // A workspace moves to the thread that runs an episode.
@@ -167,6 +177,16 @@ impl Workspace {
     /// An empty workspace.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// A workspace that always solves with clarabel's interior-point method, never with the
+    /// certified active-set solve: for benchmarks and cross-checks. Its plans equal the
+    /// default workspace's to the solver's accuracy.
+    pub fn interior_point_only() -> Self {
+        Self {
+            interior_point_only: true,
+            ..Self::default()
+        }
     }
 
     /// Number of solvers currently cached.
@@ -338,21 +358,26 @@ impl Workspace {
         violated
     }
 
-    /// The unconstrained minimizer of `½ xᵀ(P + εI)x + qᵀx` into `s.reference` (`ε` a
-    /// [`REFERENCE_REG`] fraction of P's largest diagonal, so that a branch of weight 0 stays
-    /// at its extrapolation). Falls back to the extrapolation `x = 0` if the factorization
-    /// fails.
-    fn unconstrained_reference(&mut self, layout: Layout) {
+    /// The unconstrained minimizer of `½ xᵀ(P + εI)x + qᵀx` into `s.reference`: `ε = 0` when
+    /// `exact` (every branch weight positive, P positive definite), else a [`REFERENCE_REG`]
+    /// fraction of P's largest diagonal, so that a branch of weight 0 stays at its
+    /// extrapolation. Falls back to the extrapolation `x = 0` if the factorization fails;
+    /// false then.
+    fn unconstrained_reference(&mut self, layout: Layout, exact: bool) -> bool {
         let s = &mut self.s;
         let nvar = layout.nvar();
         s.reference.clear();
         s.reference.resize(nvar, 0.0);
         let Some(pattern) = s.pattern.as_ref() else {
-            return;
+            return false;
         };
         let diag = |c: usize| pattern.colptr[c + 1] - 1;
         let largest = (0..nvar).map(|c| s.p_nz[diag(c)]).fold(0.0, f64::max);
-        let eps = REFERENCE_REG * largest.max(1.0);
+        let eps = if exact {
+            0.0
+        } else {
+            REFERENCE_REG * largest.max(1.0)
+        };
         s.p_reg.clone_from(&s.p_nz);
         for c in 0..nvar {
             s.p_reg[diag(c)] += eps;
@@ -379,8 +404,33 @@ impl Workspace {
             f.solve(&mut s.reference);
             if s.reference.iter().any(|r| !r.is_finite()) {
                 s.reference.fill(0.0);
+                return false;
             }
+            return true;
         }
+        false
+    }
+
+    /// The certified active-set solve into `s.x` (see [`crate::active`]); false when it
+    /// found no certificate or does not apply (the reference not exact, the risk term on).
+    fn solve_active_set(&mut self, exact_reference: bool) -> bool {
+        #[cfg(test)]
+        if self.overrides.default_only || self.overrides.no_screening {
+            return false;
+        }
+        if self.interior_point_only || !exact_reference || !self.s.risk.is_empty() {
+            return false;
+        }
+        let s = &mut self.s;
+        let Some((_, ldl)) = s.ldl.as_mut() else {
+            return false;
+        };
+        let steps = s.active.solve(ldl, &s.reference, &s.cons, &mut s.x);
+        #[cfg(test)]
+        if let Some(steps) = steps {
+            self.active_set_steps.push(steps);
+        }
+        steps.is_some()
     }
 
     /// One clarabel solve of the assembled problem; the solution is left in `s.x`.
@@ -642,19 +692,34 @@ fn plan_valid(request: &PlanRequest, ws: &mut Workspace) -> PlanResult {
     };
     let frame = Frame::new(&request.pinned, params.ts);
     ws.build(request, &setup, layout, &frame);
+    let names: Vec<&str> = setup.branches.iter().map(|b| b.name).collect();
+    if !ws.interior_point_only {
+        let brake = frame.full_brake(layout, params.a_min);
+        if let Some(reason) = ws.s.cons.infeasibility(&brake, &names) {
+            return plan_z_result(request, Some(reason), 0);
+        }
+    }
     ws.assemble_objective(None);
-    ws.unconstrained_reference(layout);
-    let reference = std::mem::take(&mut ws.s.reference);
-    let solved = ws.solve_with_retry(layout, &reference);
-    ws.s.reference = reference;
-    let mut iterations = match solved {
-        Ok(it) => it,
-        Err((reason, it)) => return plan_z_result(request, Some(reason), it),
+    let exact = setup.branches.iter().all(|b| b.weight > 0.0);
+    let exact = ws.unconstrained_reference(layout, exact) && exact;
+    let mut iterations = if ws.solve_active_set(exact) {
+        #[cfg(test)]
+        {
+            ws.active_set_solves += 1;
+        }
+        0
+    } else {
+        let reference = std::mem::take(&mut ws.s.reference);
+        let solved = ws.solve_with_retry(layout, &reference);
+        ws.s.reference = reference;
+        match solved {
+            Ok(it) => it,
+            Err((reason, it)) => return plan_z_result(request, Some(reason), it),
+        }
     };
     if !ws.s.risk.is_empty() {
         iterations += ws.risk_loop(request, layout);
     }
-    let names: Vec<&str> = setup.branches.iter().map(|b| b.name).collect();
     if let Some(reason) = ws.s.cons.violation(&ws.s.x, &names) {
         return plan_z_result(request, Some(reason), iterations);
     }
@@ -844,6 +909,70 @@ mod tests {
     }
 
     #[test]
+    fn active_set_plans_equal_interior_point_plans() {
+        // Scenes from free driving to hard stops, with leads and uncertain objects at several
+        // distances and speeds: the certified active-set optimum against clarabel's
+        // interior-point optimum of the same problem. Both optimize one strictly convex
+        // problem; the interior-point solve is accurate to about 1e-8 in the cost.
+        let params = PlannerParams::default();
+        let n = params.n;
+        let (mut certified, mut with_rows, mut interior, mut compared) = (0, 0, 0, 0);
+        for (case, (&v0, &a0)) in [0.0, 6.0, 10.0, 15.0]
+            .iter()
+            .flat_map(|v| [-2.0, 0.0, 1.0].iter().map(move |a| (v, a)))
+            .enumerate()
+        {
+            for ahead in [8.0, 20.0, 35.0, 50.0, 90.0] {
+                for speed in [0.0, 5.0, 12.0] {
+                    for policy in [Policy::A, Policy::B, Policy::C] {
+                        let mut request = scene(policy, case % 2 == 0);
+                        request.pinned = crate::initial_pins(50.0, v0, a0, &params);
+                        let origin = request.pinned[params.pin];
+                        request.objects[0].existence = if case % 3 == 0 { 0.95 } else { 0.3 };
+                        request.objects[0].speed = vec![speed; n];
+                        request.objects[0].mean = (0..n)
+                            .map(|i| origin + ahead + speed * i as f64 * params.ts)
+                            .collect();
+                        let mut ws = Workspace::new();
+                        let fast = plan(&request, &mut ws).unwrap();
+                        let mut ip_ws = Workspace::interior_point_only();
+                        let ip = plan(&request, &mut ip_ws).unwrap();
+                        assert_eq!(ip_ws.active_set_solves, 0);
+                        assert_eq!(fast.policy, ip.policy, "{request:?}");
+                        if ws.active_set_solves == 1 {
+                            certified += 1;
+                            assert_eq!(fast.iterations, 0);
+                            if ws.active_set_steps.iter().any(|&s| s > 0) {
+                                with_rows += 1;
+                            }
+                        } else {
+                            interior += 1;
+                        }
+                        if ip.policy == Policy::Z {
+                            continue;
+                        }
+                        for (a, b) in fast.branches.iter().zip(&ip.branches) {
+                            let d = max_diff(&a.s, &b.s);
+                            assert!(d < 1e-4, "s differs by {d} m: {request:?}");
+                        }
+                        let dc = (fast.cost - ip.cost) / ip.cost.abs().max(1.0);
+                        // The certified optimum is never worse than the interior-point one.
+                        assert!(dc < 1e-8, "cost higher by {dc} (relative): {request:?}");
+                        assert!(dc > -1e-6, "cost lower by {dc} (relative): {request:?}");
+                        compared += 1;
+                    }
+                }
+            }
+        }
+        // The grid exercises certificates with active rows and problems left to clarabel.
+        assert!(compared > 400, "{compared}");
+        assert!(
+            certified > 100 && with_rows > 50 && interior > 20,
+            "{certified} {with_rows} {interior}"
+        );
+    }
+
+    #[test]
     fn plan_c_with_one_weight_zero_is_the_other_plans_shared_segment() {
         let pin = PlannerParams::default().pin;
         let shared = |r: &PlanResult, b: usize| r.branches[b].s[pin + 1..=2 * pin].to_vec();
@@ -869,13 +998,13 @@ mod tests {
     #[test]
     fn a_solve_stopped_before_solved_is_retried_with_default_settings_and_never_accepted() {
         let request = scene(Policy::C, true);
-        let normal = plan(&request, &mut Workspace::new()).unwrap();
+        let normal = plan(&request, &mut Workspace::interior_point_only()).unwrap();
         let mut ws = Workspace::new();
         ws.overrides.default_only = true;
         let default_iterations = plan(&request, &mut ws).unwrap().iterations;
         // The fast solve stops at MaxIterations after 2 iterations; the default re-solve
         // finishes: the plan is the normal one.
-        let mut ws = Workspace::new();
+        let mut ws = Workspace::interior_point_only();
         ws.overrides.fast_max_iter = Some(2);
         let retried = plan(&request, &mut ws).unwrap();
         assert_eq!(retried.status, "solved");
@@ -884,7 +1013,7 @@ mod tests {
             assert!(max_diff(&r.s, &n.s) < 1e-6);
         }
         // Both solves stopped: plan Z, with the statuses in the reason.
-        let mut ws = Workspace::new();
+        let mut ws = Workspace::interior_point_only();
         ws.overrides.max_iter = Some(2);
         let capped = plan(&request, &mut ws).unwrap();
         assert_eq!(capped.policy, Policy::Z);

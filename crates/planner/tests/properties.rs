@@ -171,6 +171,25 @@ proptest! {
             return Err(TestCaseError::fail(format!("{problem}; status {}", result.status)));
         }
     }
+
+    #[test]
+    fn the_certified_solves_agree_with_clarabel_alone(d in scene_draw()) {
+        // The active-set optimum and the full-brake infeasibility certificate against
+        // clarabel's interior-point method on the same request.
+        let request = request(&d);
+        let fail = |e: phantasis_planner::PlanError| TestCaseError::fail(e.to_string());
+        let fast = plan(&request, &mut Workspace::new()).map_err(fail)?;
+        let ip = plan(&request, &mut Workspace::interior_point_only()).map_err(fail)?;
+        let certified = fast.fallback.as_deref().is_some_and(|r| r.starts_with("infeasible: even a full brake"));
+        let ip_infeasible = ip.fallback.as_deref().is_some_and(|r| r.contains("PrimalInfeasible"));
+        prop_assert_eq!(certified, ip_infeasible, "{:?} / {:?}", fast.fallback, ip.fallback);
+        prop_assert_eq!(fast.policy, ip.policy, "{:?} / {:?}", fast.fallback, ip.fallback);
+        if fast.fallback.is_none() {
+            let scale = ip.cost.abs().max(1.0);
+            prop_assert!(fast.cost <= ip.cost + 1e-8 * scale, "{} vs {}", fast.cost, ip.cost);
+            prop_assert!(fast.cost >= ip.cost - 1e-6 * scale, "{} vs {}", fast.cost, ip.cost);
+        }
+    }
 }
 
 /// The draws above include plans and both kinds of fallback, so the property is not vacuous.
@@ -193,7 +212,7 @@ fn the_scene_distribution_produces_plans_and_both_kinds_of_fallback() {
         match result.fallback.as_deref() {
             None => solved += 1,
             Some(reason) if reason.contains("inside the pinned stopping distance") => stopping += 1,
-            Some(reason) if reason.contains("Infeasible") => infeasible += 1,
+            Some(reason) if reason.starts_with("infeasible: even a full brake") => infeasible += 1,
             Some(_) => {}
         }
     }

@@ -283,7 +283,7 @@ fn an_object_inside_the_pinned_stopping_distance_gives_plan_z_with_its_reason() 
 }
 
 #[test]
-fn an_infeasible_problem_gives_plan_z_with_the_solver_status() {
+fn an_infeasible_problem_gives_plan_z_with_its_reason() {
     // The object appears on the path only from index P+1, 9 m ahead: the pre-check (at t_P)
     // does not see it, the Plan-Z rows cannot be met: infeasible.
     let mut request = scene(Policy::B);
@@ -295,11 +295,26 @@ fn an_infeasible_problem_gives_plan_z_with_the_solver_status() {
             .collect(),
     );
     request.objects = vec![o];
-    let result = plan(&request, &mut Workspace::new()).unwrap();
+    // clarabel alone reports it; the default solve certifies it with the full brake first.
+    let result = plan(&request, &mut Workspace::interior_point_only()).unwrap();
     assert_eq!(result.policy, Policy::Z);
     let reason = result.fallback.clone().unwrap();
     assert!(reason.contains("PrimalInfeasible"), "{reason}");
     assert!(result.iterations > 0);
+    common::check(&request, &result).unwrap();
+    let result = plan(&request, &mut Workspace::new()).unwrap();
+    assert_eq!(result.policy, Policy::Z);
+    // By hand: the scene's pins run at 12 m/s (d_1 = -1.2 m, d_2 = 0); a full brake at
+    // -8 m/s² gives d_3 = 1.2 - 0.08 = 1.12 m, d_4 = 2.16 m, v_3 = 10.4 m/s; the object's
+    // lower bound is 9 - 3·0.5 = 7.5 m, so the gap row s_3 <= 7.5 - 2 - 1.0·10.4 = -4.9 m
+    // is exceeded by 6.02 m even then.
+    let reason = result.fallback.clone().unwrap();
+    let prefix =
+        "infeasible: even a full brake at a_min violates Gap(6) at index 3 of branch B by ";
+    assert!(reason.starts_with(prefix), "{reason}");
+    let excess: f64 = reason[prefix.len()..].parse().unwrap();
+    assert!((excess - 6.02).abs() < 1e-3, "{reason}");
+    assert_eq!(result.iterations, 0);
     common::check(&request, &result).unwrap();
 }
 

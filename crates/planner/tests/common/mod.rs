@@ -183,8 +183,14 @@ pub fn check(request: &PlanRequest, result: &PlanResult) -> Result<(), String> {
                 if !present(o, i) {
                     continue;
                 }
-                let u = o.speed[i].max(0.0);
-                let rhs = lo(request, o, i) + u * u / (2.0 * p.b_obj) - p.d0;
+                // The object's earliest stopping point from any index j <= i.
+                let stop = (0..=i)
+                    .map(|j| {
+                        let u = o.speed[j].max(0.0);
+                        lo(request, o, j) + u * u / (2.0 * p.b_obj)
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                let rhs = stop - p.d0;
                 let lhs = si + p.t_react * v(i) + v(i) * v(i) / (2.0 * p.b_safe);
                 if lhs > rhs + tol(rhs, origin) {
                     return Err(format!("plan-Z row to {} at {i}: {lhs} > {rhs}", o.id));
