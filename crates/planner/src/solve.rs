@@ -24,7 +24,7 @@ use clarabel::qdldl::QDLDLFactorisation;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use phantasis_model::{PlanRequest, PlanResult, Policy};
 
-use crate::active::ActiveSet;
+use crate::active::{ActiveSet, Objective};
 use crate::constraints::{Constraints, Kind, Row};
 use crate::cost::{self, branch_cost, Pattern, Residual};
 use crate::grid::{derivatives, Frame, Layout};
@@ -157,6 +157,9 @@ pub struct Workspace {
     /// The working-set changes of each certified active-set solve.
     #[cfg(test)]
     pub(crate) active_set_steps: Vec<usize>,
+    /// The active cones of each certified active-set solve.
+    #[cfg(test)]
+    pub(crate) active_set_cones: Vec<usize>,
 }
 
 // A workspace moves to the thread that runs an episode.
@@ -422,13 +425,21 @@ impl Workspace {
             return false;
         }
         let s = &mut self.s;
-        let Some((_, ldl)) = s.ldl.as_mut() else {
+        let (Some((_, ldl)), Some(pattern)) = (s.ldl.as_mut(), s.pattern.as_ref()) else {
             return false;
         };
-        let steps = s.active.solve(ldl, &s.reference, &s.cons, &mut s.x);
+        let objective = Objective {
+            colptr: &pattern.colptr,
+            rowval: &pattern.rowval,
+            values: &s.p_nz,
+            q: &s.q,
+            x0: &s.reference,
+        };
+        let steps = s.active.solve(ldl, &objective, &s.cons, &mut s.x);
         #[cfg(test)]
         if let Some(steps) = steps {
             self.active_set_steps.push(steps);
+            self.active_set_cones.push(self.s.active.active_cones());
         }
         steps.is_some()
     }
@@ -874,7 +885,7 @@ mod tests {
                             request.objects[0].mean = (0..n)
                                 .map(|i| origin + ahead + speed * i as f64 * params.ts)
                                 .collect();
-                            let mut ws = Workspace::new();
+                            let mut ws = Workspace::interior_point_only();
                             let screened = plan(&request, &mut ws).unwrap();
                             if ws.screened_solves > 1 + usize::from(case == 3) {
                                 multi_round += 1;
@@ -922,7 +933,7 @@ mod tests {
             .flat_map(|v| [-2.0, 0.0, 1.0].iter().map(move |a| (v, a)))
             .enumerate()
         {
-            for ahead in [8.0, 20.0, 35.0, 50.0, 90.0] {
+            for ahead in [8.0, 20.0, 21.0, 22.0, 35.0, 50.0, 90.0] {
                 for speed in [0.0, 5.0, 12.0] {
                     for policy in [Policy::A, Policy::B, Policy::C] {
                         let mut request = scene(policy, case % 2 == 0);
@@ -951,9 +962,11 @@ mod tests {
                         if ip.policy == Policy::Z {
                             continue;
                         }
+                        // clarabel's positions are accurate to a few 1e-4 m here (its
+                        // stopping criteria are on the cost and the residuals).
                         for (a, b) in fast.branches.iter().zip(&ip.branches) {
                             let d = max_diff(&a.s, &b.s);
-                            assert!(d < 1e-4, "s differs by {d} m: {request:?}");
+                            assert!(d < 5e-4, "s differs by {d} m: {request:?}");
                         }
                         let dc = (fast.cost - ip.cost) / ip.cost.abs().max(1.0);
                         // The certified optimum is never worse than the interior-point one.
@@ -966,10 +979,40 @@ mod tests {
         }
         // The grid exercises certificates with active rows and problems left to clarabel.
         assert!(compared > 400, "{compared}");
+        // (Active cones: see the next test.)
         assert!(
-            certified > 100 && with_rows > 50 && interior > 20,
+            certified > 500 && with_rows > 400 && interior > 0,
             "{certified} {with_rows} {interior}"
         );
+    }
+
+    #[test]
+    fn an_active_plan_z_cone_is_certified_and_matches_clarabel() {
+        // Plan C at 12 m/s with an uncertain stationary object close ahead: the Plan-Z cone
+        // of the shared segment binds (the stopping distance 0.3·12 + 12²/12 = 15.6 m plus
+        // d0 = 2 m against lo = ahead - 1.5 m), and the active-set solve certifies it.
+        let params = PlannerParams::default();
+        let n = params.n;
+        let mut hits = 0;
+        for ahead in [19.2, 19.3, 19.4, 19.5, 19.6, 19.7, 19.8, 19.9] {
+            // (By hand: the cone binds for lo - 2 - 15.6 below s_2..s_3, about ahead < 19.8.)
+            let mut request = scene(Policy::C, false);
+            request.pinned = crate::initial_pins(50.0, 12.0, 0.0, &params);
+            let origin = request.pinned[params.pin];
+            request.objects[0].mean = vec![origin + ahead; n];
+            let mut ws = Workspace::new();
+            let fast = plan(&request, &mut ws).unwrap();
+            let ip = plan(&request, &mut Workspace::interior_point_only()).unwrap();
+            if ws.active_set_cones.iter().any(|&c| c > 0) {
+                hits += 1;
+                let dc = (fast.cost - ip.cost) / ip.cost.abs().max(1.0);
+                assert!(dc < 1e-8 && dc > -1e-6, "{dc}");
+                for (a, b) in fast.branches.iter().zip(&ip.branches) {
+                    assert!(max_diff(&a.s, &b.s) < 5e-4);
+                }
+            }
+        }
+        assert!(hits >= 3, "{hits}");
     }
 
     #[test]
