@@ -37,6 +37,8 @@ enum Command {
     Sweep(cmd::sweep::Args),
     /// Re-run a recorded baseline and fail on a regression of its metrics.
     Regress(cmd::regress::Args),
+    /// Combine the shard directories of `mc --shard` or `sweep --shard` into one result.
+    Merge(cmd::merge::Args),
 }
 
 fn main() -> ExitCode {
@@ -47,6 +49,7 @@ fn main() -> ExitCode {
         Command::Mc(args) => cmd::mc::run(&args),
         Command::Sweep(args) => cmd::sweep::run(&args),
         Command::Regress(args) => cmd::regress::run(&args),
+        Command::Merge(args) => cmd::merge::run(&args),
         Command::Sim(args) => cmd::sim::run(&args),
         Command::Run(args) => cmd::run::run(&args),
         Command::Sense(args) => cmd::sense::run(&args),

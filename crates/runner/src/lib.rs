@@ -12,6 +12,7 @@ pub mod episode;
 pub mod error;
 pub mod figure;
 pub mod frame;
+pub mod journal;
 pub mod logging;
 pub mod mc;
 pub mod metrics;
@@ -19,6 +20,7 @@ pub mod plots;
 pub mod records;
 pub mod regress;
 pub mod seeds;
+pub mod shard;
 pub mod stats;
 pub mod sweep;
 

@@ -18,7 +18,15 @@
 //! [`simulate`]); a run that returns an error or panics becomes a failed row with its seed
 //! and message while the others go on. A stop flag (set on Ctrl-C) makes workers skip the
 //! runs they have not started; what finished is kept and the batch is marked interrupted.
+//!
+//! Scale-out and restarts ([`run_selected`]): a [`Selection`] restricts the batch to the run
+//! indices of one [`Shard`] (run `r` belongs to shard `K` of `N` when `r mod N = K − 1`;
+//! seeds are unchanged, so the union of the shards is the whole batch) and to the runs not
+//! yet recorded by a journal ([`crate::journal`]); each new row goes to a sink as soon as it
+//! is done. The rows are sorted before anything is written, so a batch assembled from a
+//! journal, from shards ([`crate::shard`]) or from one uninterrupted run is the same batch.
 
+use std::collections::BTreeSet;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -32,6 +40,7 @@ use crate::error::RunError;
 use crate::logging::{write_mcap, RunId};
 use crate::metrics::{self, Metrics};
 use crate::seeds::run_seed;
+use crate::shard::Shard;
 use crate::{draw_instance, episode, Driver};
 
 /// What a Monte Carlo batch runs.
@@ -128,6 +137,14 @@ pub enum McError {
         /// The cause.
         source: std::io::Error,
     },
+    /// A journal cannot be resumed: another configuration wrote it, or a line is malformed.
+    #[error("{path}: {message}")]
+    Journal {
+        /// The journal.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// A plot could not be drawn.
     #[error("{path}: cannot draw the plot: {message}")]
     Plot {
@@ -219,7 +236,7 @@ impl RunRow {
 }
 
 /// A scenario as the results name it.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct ScenarioInfo {
     /// Its name.
     pub name: String,
@@ -262,6 +279,40 @@ pub struct Control<'a> {
     pub progress: &'a (dyn Fn() + Sync),
 }
 
+/// Which runs of a batch this process does: the run indices of one shard, minus the runs a
+/// journal already recorded; every new row is handed to `sink` as soon as it is done.
+#[derive(Default)]
+pub struct Selection<'a> {
+    /// The shard of run indices (the whole batch by default).
+    pub shard: Shard,
+    /// Rows recorded earlier (by a run that was stopped): these runs are not run again, and
+    /// their rows join the batch as they are.
+    pub recorded: Vec<RunRow>,
+    /// Called with every new row (from any worker), e.g. to append it to a journal.
+    pub sink: Option<&'a (dyn Fn(&RunRow) + Sync)>,
+}
+
+/// The names of `scenarios` as the results carry them, sorted by name.
+pub fn scenario_infos(scenarios: &[Scenario]) -> Result<Vec<ScenarioInfo>, McError> {
+    Ok(sort_scenarios(scenarios)?
+        .iter()
+        .map(|s| ScenarioInfo {
+            name: s.name().to_string(),
+            file: s.origin().to_string(),
+            content_hash: s.content_hash(),
+        })
+        .collect())
+}
+
+/// Sorts rows by scenario (in the order of `scenarios`), plan, run index: the row order of
+/// every record.
+pub fn sort_rows(rows: &mut [RunRow], scenarios: &[ScenarioInfo]) {
+    let rank = |name: &str| scenarios.iter().position(|s| s.name == name);
+    rows.sort_by(|a, b| {
+        (rank(&a.scenario), a.plan, a.run_index).cmp(&(rank(&b.scenario), b.plan, b.run_index))
+    });
+}
+
 /// Sorts scenarios by name; two files with one name are an error.
 pub fn sort_scenarios(scenarios: &[Scenario]) -> Result<Vec<&Scenario>, McError> {
     let mut sorted: Vec<&Scenario> = scenarios.iter().collect();
@@ -289,25 +340,55 @@ pub fn run_batch<F>(
 where
     F: Fn(&RunJob<'_>, &mut Workspace) -> Result<Metrics, RunError> + Sync,
 {
+    run_selected(scenarios, settings, Selection::default(), control, run)
+}
+
+/// [`run_batch`] over the runs of `selection`: the run indices of its shard, less the runs
+/// it already recorded. The batch holds the recorded rows and the new ones, sorted;
+/// `planned` counts every run of the shard.
+pub fn run_selected<F>(
+    scenarios: &[Scenario],
+    settings: &McSettings,
+    selection: Selection<'_>,
+    control: Control<'_>,
+    run: F,
+) -> Result<Batch, McError>
+where
+    F: Fn(&RunJob<'_>, &mut Workspace) -> Result<Metrics, RunError> + Sync,
+{
     settings.validate()?;
     let sorted = sort_scenarios(scenarios)?;
+    let infos = scenario_infos(scenarios)?;
     let mut plans = settings.plans.clone();
     plans.sort_unstable();
+    let shard = selection.shard;
+    let recorded: BTreeSet<(&str, Policy, u64)> = selection
+        .recorded
+        .iter()
+        .map(|r| (r.scenario.as_str(), r.plan, r.run_index))
+        .collect();
     // Run-major order: an interrupted batch holds mostly complete sets of plans per seed.
-    let jobs: Vec<RunJob<'_>> = sorted
+    let all: Vec<RunJob<'_>> = sorted
         .iter()
         .flat_map(|scenario| {
             let plans = &plans;
-            (0..settings.runs).flat_map(move |run_index| {
-                let seed = run_seed(settings.base_seed, scenario.name(), run_index);
-                plans.iter().map(move |&plan| RunJob {
-                    scenario,
-                    plan,
-                    run_index,
-                    seed,
+            (0..settings.runs)
+                .filter(move |&i| shard.contains(i))
+                .flat_map(move |run_index| {
+                    let seed = run_seed(settings.base_seed, scenario.name(), run_index);
+                    plans.iter().map(move |&plan| RunJob {
+                        scenario,
+                        plan,
+                        run_index,
+                        seed,
+                    })
                 })
-            })
         })
+        .collect();
+    let planned = all.len() as u64;
+    let jobs: Vec<&RunJob<'_>> = all
+        .iter()
+        .filter(|j| !recorded.contains(&(j.scenario.name(), j.plan, j.run_index)))
         .collect();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(settings.threads)
@@ -316,6 +397,7 @@ where
             field: "threads",
             message: format!("cannot start {} threads: {e}", settings.threads),
         })?;
+    let sink = selection.sink;
     let results: Vec<Option<RunRow>> = pool.install(|| {
         jobs.par_iter()
             .map_init(Workspace::new, |workspace, job| {
@@ -323,32 +405,26 @@ where
                     return None;
                 }
                 let row = run_one(job, workspace, &run);
+                if let Some(sink) = sink {
+                    sink(&row);
+                }
                 (control.progress)();
                 Some(row)
             })
             .collect()
     });
     let interrupted = results.iter().any(Option::is_none);
-    let mut rows: Vec<RunRow> = results.into_iter().flatten().collect();
-    let rank = |name: &str| sorted.iter().position(|s| s.name() == name);
-    rows.sort_by(|a, b| {
-        (rank(&a.scenario), a.plan, a.run_index).cmp(&(rank(&b.scenario), b.plan, b.run_index))
-    });
+    let mut rows: Vec<RunRow> = selection.recorded;
+    rows.extend(results.into_iter().flatten());
+    sort_rows(&mut rows, &infos);
     Ok(Batch {
         settings: McSettings {
             plans,
             ..settings.clone()
         },
-        scenarios: sorted
-            .iter()
-            .map(|s| ScenarioInfo {
-                name: s.name().to_string(),
-                file: s.origin().to_string(),
-                content_hash: s.content_hash(),
-            })
-            .collect(),
+        scenarios: infos,
         rows,
-        planned: jobs.len() as u64,
+        planned,
         interrupted,
     })
 }
@@ -462,6 +538,14 @@ pub fn write_results(
     scenarios: &[Scenario],
     out: &Path,
 ) -> Result<Vec<PathBuf>, McError> {
+    let mut written = write_tables(batch, out)?;
+    written.extend(write_worst_logs(batch, scenarios, &out.join("logs"))?);
+    Ok(written)
+}
+
+/// Everything of [`write_results`] but the logs: the records and the plots, with `plots/`
+/// and `logs/` created and emptied of older `.svg` and `.mcap` files.
+pub fn write_tables(batch: &Batch, out: &Path) -> Result<Vec<PathBuf>, McError> {
     let plots = out.join("plots");
     let logs = out.join("logs");
     for dir in [out, &plots, &logs] {
@@ -472,7 +556,6 @@ pub fn write_results(
     let summary = crate::records::summarize(batch);
     let mut written = crate::records::write_records(batch, &summary, out)?;
     written.extend(crate::plots::write_plots(batch, &summary, &plots)?);
-    written.extend(write_worst_logs(batch, scenarios, &logs)?);
     Ok(written)
 }
 

@@ -66,7 +66,7 @@ pub fn write_plots(batch: &Batch, summary: &Summary, dir: &Path) -> Result<Vec<P
             path: path.clone(),
             message,
         })?;
-        std::fs::write(&path, svg).map_err(|e| McError::io(&path, e))?;
+        crate::records::write_atomic(&path, svg.as_bytes())?;
         written.push(path);
     }
     Ok(written)

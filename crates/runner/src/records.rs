@@ -1,5 +1,9 @@
 //! The result files of a Monte Carlo batch, and the summaries they hold.
 //!
+//! Every file is written to a temporary name beside it and renamed into place
+//! ([`write_atomic`]): a run killed while writing leaves the previous file or the new one,
+//! never half of one.
+//!
 //! Every file except `timing.csv` is a function of the command's arguments only: the same
 //! arguments give byte-identical files on any number of threads and for any order of the
 //! scenario arguments. `timing.csv` holds the planner's wall-clock solve times and is the
@@ -406,9 +410,7 @@ pub fn runs_record(row: &RunRow) -> Vec<String> {
 }
 
 fn timing_record(row: &RunRow) -> Vec<String> {
-    let (p50, max) = row.metrics().map_or((String::new(), String::new()), |m| {
-        (m.solve_us_p50.to_string(), m.solve_us_max.to_string())
-    });
+    let [p50, max] = timing_fields(row);
     vec![
         row.scenario.clone(),
         row.plan.to_string(),
@@ -424,21 +426,113 @@ fn write_csv<const N: usize>(
     columns: [&str; N],
     rows: impl Iterator<Item = Vec<String>>,
 ) -> Result<(), McError> {
-    let csv_error = |e: csv::Error| {
-        McError::io(
-            path,
-            match e.into_kind() {
-                csv::ErrorKind::Io(io) => io,
-                other => std::io::Error::other(format!("{other:?}")),
-            },
-        )
-    };
-    let mut writer = csv::Writer::from_path(path).map_err(csv_error)?;
+    write_atomic(path, &csv_bytes(path, &columns, rows)?)
+}
+
+/// The CSV text of a header and rows.
+pub(crate) fn csv_bytes(
+    path: &Path,
+    columns: &[&str],
+    rows: impl Iterator<Item = Vec<String>>,
+) -> Result<Vec<u8>, McError> {
+    let csv_error = |e: csv::Error| McError::io(path, std::io::Error::other(e.to_string()));
+    let mut writer = csv::Writer::from_writer(Vec::new());
     writer.write_record(columns).map_err(csv_error)?;
     for record in rows {
         writer.write_record(&record).map_err(csv_error)?;
     }
-    writer.flush().map_err(|e| McError::io(path, e))
+    writer
+        .into_inner()
+        .map_err(|e| McError::io(path, std::io::Error::other(e.to_string())))
+}
+
+/// Writes `bytes` to `path` through a temporary file beside it (`<name>.tmp`) and a rename,
+/// so a reader (or a run killed while writing) never sees a half-written file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), McError> {
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(".tmp");
+    let tmp = path.with_file_name(name);
+    std::fs::write(&tmp, bytes).map_err(|e| McError::io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| McError::io(path, e))
+}
+
+/// Reads back the fields of one `runs.csv` row ([`RUNS_COLUMNS`], in order) with the solve
+/// times of its `timing.csv` row; the inverse of [`runs_record`] for rows whose error message
+/// holds no line break. The error says which field is malformed.
+pub fn parse_runs_record(
+    fields: &[&str],
+    solve_us: (Option<u64>, Option<u64>),
+) -> Result<RunRow, String> {
+    if fields.len() != RUNS_COLUMNS.len() {
+        return Err(format!(
+            "{} fields, expected {}",
+            fields.len(),
+            RUNS_COLUMNS.len()
+        ));
+    }
+    let field = |i: usize| fields[i];
+    let bad = |i: usize| format!("{} `{}` is malformed", RUNS_COLUMNS[i], fields[i]);
+    let int = |i: usize| field(i).parse::<u64>().map_err(|_| bad(i));
+    let float = |i: usize| field(i).parse::<f64>().map_err(|_| bad(i));
+    let boolean = |i: usize| field(i).parse::<bool>().map_err(|_| bad(i));
+    let plan = field(1).parse::<Policy>().map_err(|_| bad(1))?;
+    let suspect_real = match field(4) {
+        "" => None,
+        _ => Some(boolean(4)?),
+    };
+    let outcome = match field(5) {
+        "ok" => {
+            let plan_z_count = field(16).parse::<u32>().map_err(|_| bad(16))?;
+            let (Some(solve_us_p50), Some(solve_us_max)) = solve_us else {
+                return Err("solve times of a finished run are missing".to_string());
+            };
+            Outcome::Ok(Metrics {
+                collision: boolean(6)?,
+                impact_speed: float(7)?,
+                min_gap: float(8)?,
+                min_ttc: float(9)?,
+                max_decel: float(10)?,
+                max_jerk: float(11)?,
+                rms_jerk: float(12)?,
+                harsh_brake: boolean(13)?,
+                comfort_ok: boolean(14)?,
+                time_lost: float(15)?,
+                plan_z_count,
+                solve_us_p50,
+                solve_us_max,
+                suspect_real: suspect_real.ok_or_else(|| bad(4))?,
+            })
+        }
+        "failed" => Outcome::Failed(field(17).to_string()),
+        _ => return Err(bad(5)),
+    };
+    Ok(RunRow {
+        scenario: field(0).to_string(),
+        plan,
+        run_index: int(2)?,
+        seed: int(3)?,
+        suspect_real,
+        outcome,
+    })
+}
+
+/// The solve-time fields of one `timing.csv` row (empty for a failed run).
+pub fn timing_fields(row: &RunRow) -> [String; 2] {
+    row.metrics().map_or([String::new(), String::new()], |m| {
+        [m.solve_us_p50.to_string(), m.solve_us_max.to_string()]
+    })
+}
+
+/// Parses the solve-time fields written by [`timing_fields`].
+pub fn parse_timing_fields(p50: &str, max: &str) -> Result<(Option<u64>, Option<u64>), String> {
+    let one = |name: &str, text: &str| match text {
+        "" => Ok(None),
+        t => t
+            .parse::<u64>()
+            .map(Some)
+            .map_err(|_| format!("{name} `{t}` is malformed")),
+    };
+    Ok((one("solve_us_p50", p50)?, one("solve_us_max", max)?))
 }
 
 /// Writes `runs.csv`, `timing.csv`, `summary.json` and `summary.md` into `out`.
@@ -459,9 +553,9 @@ pub fn write_records(
     let mut json = serde_json::to_string_pretty(summary)
         .map_err(|e| McError::io(&json_path, std::io::Error::other(e)))?;
     json.push('\n');
-    std::fs::write(&json_path, json).map_err(|e| McError::io(&json_path, e))?;
+    write_atomic(&json_path, json.as_bytes())?;
     let md_path = out.join("summary.md");
-    std::fs::write(&md_path, markdown(batch, summary)).map_err(|e| McError::io(&md_path, e))?;
+    write_atomic(&md_path, markdown(batch, summary).as_bytes())?;
     Ok(vec![runs, timing, json_path, md_path])
 }
 
@@ -631,7 +725,7 @@ pub fn markdown(batch: &Batch, summary: &Summary) -> String {
         let _ = writeln!(md, "|---|---|---|---|---|");
         for r in failed {
             let message = match &r.outcome {
-                Outcome::Failed(m) => m.replace('|', "\\|").replace('\n', " "),
+                Outcome::Failed(m) => m.replace('|', "\\|").replace(['\n', '\r'], " "),
                 Outcome::Ok(_) => String::new(),
             };
             let _ = writeln!(

@@ -22,6 +22,12 @@
 //! pair of every cell is informative: `tp = fp = 0` makes a detection impossible under both
 //! hypotheses of the existence filter, `tp = fp = 1` a miss, and the filter could never update.
 //!
+//! Shards and restarts: [`run_sweep_selected`] runs the run indices of one shard in every cell
+//! and skips the runs a journal recorded, keyed by the cell's index in grid order; a shard
+//! directory holds those per-run rows (`sweep_runs.csv`, see [`crate::shard`]) instead of the
+//! aggregates, and the merge of all shards assembles ([`assemble`]) the sweep the unsharded
+//! command gives.
+//!
 //! # `sweep.csv`
 //!
 //! One row per cell × plan, cells in grid order (tp, then fp, prior, assumed tp, assumed fp,
@@ -51,7 +57,8 @@ use phantasis_scenario::{Instance, Scenario};
 use plotters::prelude::*;
 
 use crate::error::RunError;
-use crate::mc::{self, Batch, Control, McError, McSettings, RunJob};
+use crate::mc::{self, Batch, Control, McError, McSettings, RunJob, RunRow};
+use crate::shard::Shard;
 use crate::metrics::{self, Metrics};
 use crate::records::fmt_f64;
 use crate::stats::{Mean, Rate};
@@ -286,7 +293,8 @@ pub struct SweepSettings {
 }
 
 impl SweepSettings {
-    fn mc(&self) -> McSettings {
+    /// The Monte Carlo settings of one cell (no worst-run logs).
+    pub fn mc(&self) -> McSettings {
         McSettings {
             runs: self.runs,
             plans: self.plans.clone(),
@@ -428,6 +436,29 @@ pub fn run_sweep(
     settings: &SweepSettings,
     control: Control<'_>,
 ) -> Result<Sweep, SweepError> {
+    run_sweep_selected(scenario, settings, SweepSelection::default(), control).map(|(s, _)| s)
+}
+
+/// Which runs of a sweep this process does: [`mc::Selection`] per cell, with rows keyed by
+/// the cell's index in grid order.
+#[derive(Default)]
+pub struct SweepSelection<'a> {
+    /// The shard of run indices (the same in every cell).
+    pub shard: Shard,
+    /// Rows recorded earlier, as `(cell index, row)`: not run again.
+    pub recorded: Vec<(usize, RunRow)>,
+    /// Called with every new row and its cell index.
+    pub sink: Option<&'a (dyn Fn(usize, &RunRow) + Sync)>,
+}
+
+/// [`run_sweep`] over the runs of `selection`; also returns each cell's batch (in grid
+/// order, as far as the sweep went), the per-run rows a shard records.
+pub fn run_sweep_selected(
+    scenario: &Scenario,
+    settings: &SweepSettings,
+    selection: SweepSelection<'_>,
+    control: Control<'_>,
+) -> Result<(Sweep, Vec<Batch>), SweepError> {
     if let Some(first) = settings.validate().into_iter().next() {
         return Err(first);
     }
@@ -437,21 +468,63 @@ pub fn run_sweep(
         plans,
         ..settings.clone()
     };
-    let mut rows = Vec::new();
-    let mut failures = Vec::new();
+    let mut batches = Vec::new();
     let mut interrupted = false;
-    for cell in settings.grid.cells() {
+    let mut recorded = selection.recorded;
+    for (index, cell) in settings.grid.cells().into_iter().enumerate() {
         if control.stop.load(std::sync::atomic::Ordering::Relaxed) {
             interrupted = true;
             break;
         }
-        let batch = mc::run_batch(
+        let (mine, rest): (Vec<_>, Vec<_>) = recorded.into_iter().partition(|(c, _)| *c == index);
+        recorded = rest;
+        let sink = |row: &RunRow| {
+            if let Some(sink) = selection.sink {
+                sink(index, row);
+            }
+        };
+        let cell_selection = mc::Selection {
+            shard: selection.shard,
+            recorded: mine.into_iter().map(|(_, row)| row).collect(),
+            sink: Some(&sink),
+        };
+        let batch = mc::run_selected(
             std::slice::from_ref(scenario),
             &settings.mc(),
+            cell_selection,
             control,
             |job: &RunJob<'_>, ws: &mut Workspace| simulate_cell(&cell, job, ws),
         )?;
         interrupted |= batch.interrupted;
+        let stop = batch.interrupted;
+        batches.push(batch);
+        if stop {
+            break;
+        }
+    }
+    let sweep = assemble(
+        scenario.name(),
+        scenario.nominal().tracker.birth_prior,
+        &settings,
+        &batches,
+        interrupted,
+    );
+    Ok((sweep, batches))
+}
+
+/// The sweep of the per-cell batches (grid order, `settings.plans` sorted): its rows and
+/// failures. [`run_sweep`] and the merge of sweep shards ([`crate::shard::merge`]) both
+/// build their sweep here.
+pub fn assemble(
+    scenario: &str,
+    scenario_prior: f64,
+    settings: &SweepSettings,
+    batches: &[Batch],
+    interrupted: bool,
+) -> Sweep {
+    let mut rows = Vec::new();
+    let mut failures = Vec::new();
+    for (cell, batch) in settings.grid.cells().into_iter().zip(batches) {
         for row in batch.failed() {
             let message = match &row.outcome {
                 mc::Outcome::Failed(m) => m.clone(),
@@ -459,19 +532,16 @@ pub fn run_sweep(
             };
             failures.push((cell, row.plan, row.run_index, row.seed, message));
         }
-        rows.extend(cell_rows(cell, &batch));
-        if batch.interrupted {
-            break;
-        }
+        rows.extend(cell_rows(cell, batch));
     }
-    Ok(Sweep {
-        scenario: scenario.name().to_string(),
-        scenario_prior: scenario.nominal().tracker.birth_prior,
-        settings,
+    Sweep {
+        scenario: scenario.to_string(),
+        scenario_prior,
+        settings: settings.clone(),
         rows,
         failures,
         interrupted,
-    })
+    }
 }
 
 /// Column names of `sweep.csv`, in order.

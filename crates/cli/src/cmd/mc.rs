@@ -1,5 +1,5 @@
 //! `phantasis mc [SCENARIO...] [--runs N] [--plans A,B,C] [--threads K] [--seed S]
-//! [--out DIR] [--log-worst K]`: the Monte Carlo comparison of plans.
+//! [--out DIR] [--log-worst K] [--shard K/N] [--resume]`: the Monte Carlo comparison of plans.
 //!
 //! Every scenario (default: every `scenarios/*.toml`, sorted by name) runs `--runs` seeds,
 //! each driven by every plan; the results go to `--out` (default `results/latest`):
@@ -7,19 +7,30 @@
 //! MCAP logs of the `--log-worst` worst runs per plan in `logs/`. Flags and files are checked
 //! before anything runs or is written (exit 2, one line per problem). A progress bar shows on
 //! stderr when it is a terminal. Exit status: 0; 1 when a run failed (the failed seeds are
-//! named); 130 when stopped by Ctrl-C (what finished is written, and the summary says so).
+//! named); 130 when stopped by Ctrl-C or SIGTERM (a batch scheduler's time limit): the runs
+//! in progress finish, what finished is written, and the summary says it was interrupted.
+//!
+//! Every finished run is appended to the journal `runs.partial.csv` in `--out` as it goes
+//! (`phantasis_runner::journal`); `--resume` reads it back (refusing a journal of another
+//! configuration, shard or code version), skips the runs it holds and gives records
+//! byte-identical to an uninterrupted run; the journal is removed once the records of an
+//! uninterrupted batch are written. `--shard K/N` runs the run indices `r` with
+//! `r mod N = K − 1` and adds `shard.json` (`phantasis_runner::shard`); `phantasis merge`
+//! combines the shards.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 
 use anyhow::anyhow;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use phantasis_runner::mc::{self, Control, McSettings, Outcome, DEFAULT_RUNS};
+use phantasis_runner::journal::{self, Journal};
+use phantasis_runner::mc::{self, Control, McSettings, Outcome, RunRow, Selection, DEFAULT_RUNS};
 use phantasis_runner::model::Policy;
 use phantasis_runner::scenario::Scenario;
+use phantasis_runner::shard::{self, Manifest, RunConfig, Shard};
+
+use super::load;
 
 /// Where the scenario files are looked for when none is given.
 const SCENARIO_DIR: &str = "scenarios";
@@ -48,12 +59,19 @@ pub struct Args {
     /// Worst runs per plan and scenario to log as MCAP (collisions, then hardest braking).
     #[arg(long, default_value_t = 2)]
     pub log_worst: usize,
+    /// Run only shard K of N: the run indices r with r mod N = K - 1 (1 <= K <= N).
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Go on from the journal (runs.partial.csv) an interrupted run left in --out.
+    #[arg(long)]
+    pub resume: bool,
 }
 
 /// What the flags resolve to: loaded scenarios and checked settings.
 struct Resolved {
     scenarios: Vec<Scenario>,
     settings: McSettings,
+    shard: Option<Shard>,
     out: PathBuf,
 }
 
@@ -106,9 +124,7 @@ fn resolve(args: &Args) -> anyhow::Result<Resolved> {
     let settings = McSettings {
         runs: args.runs,
         plans,
-        threads: args
-            .threads
-            .unwrap_or_else(|| McSettings::default().threads),
+        threads: load::threads(args.threads),
         base_seed: args.seed,
         log_worst: args.log_worst,
     };
@@ -118,6 +134,7 @@ fn resolve(args: &Args) -> anyhow::Result<Resolved> {
     if settings.threads == 0 {
         problems.push("--threads: 0 threads: must be at least 1".to_string());
     }
+    let shard = load::shard(args.shard.as_deref(), &mut problems);
     let files = if args.scenarios.is_empty() {
         default_scenarios().unwrap_or_else(|e| {
             problems.push(e);
@@ -126,24 +143,14 @@ fn resolve(args: &Args) -> anyhow::Result<Resolved> {
     } else {
         args.scenarios.clone()
     };
-    let mut scenarios = Vec::new();
-    for file in &files {
-        match Scenario::load(file) {
-            Ok(s) => scenarios.push(s),
-            Err(e) => problems.push(e.to_string()),
-        }
-    }
-    if problems.is_empty() {
-        if let Err(e) = mc::sort_scenarios(&scenarios) {
-            problems.push(e.to_string());
-        }
-    }
+    let scenarios = load::scenarios(&files, &mut problems);
     if !problems.is_empty() {
         return Err(anyhow!(problems.join("\n")));
     }
     Ok(Resolved {
         scenarios,
         settings,
+        shard: args.shard.is_some().then_some(shard),
         out: args.out.clone(),
     })
 }
@@ -167,36 +174,85 @@ fn progress_bar(total: u64) -> ProgressBar {
 /// Runs the command.
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let resolved = resolve(args)?;
-    std::fs::create_dir_all(&resolved.out)
-        .map_err(|e| anyhow!("--out {}: cannot be created: {e}", resolved.out.display()))?;
-
-    let stop = Arc::new(AtomicBool::new(false));
-    let handler_stop = Arc::clone(&stop);
-    ctrlc::set_handler(move || {
-        if handler_stop.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
-        }
-        eprintln!("\nphantasis: stopping after the runs in progress (Ctrl-C again to quit now)");
-    })
-    .map_err(|e| anyhow!("cannot install the Ctrl-C handler: {e}"))?;
-
     let settings = &resolved.settings;
-    let total = resolved.scenarios.len() as u64 * settings.plans.len() as u64 * settings.runs;
+    let out = &resolved.out;
+    let shard = resolved.shard.unwrap_or(Shard::WHOLE);
+    let infos = mc::scenario_infos(&resolved.scenarios)?;
+    let config = RunConfig::mc(infos.clone(), settings);
+    let header = journal::Header {
+        config: config.hash(),
+        shard,
+        version: load::CODE_VERSION.to_string(),
+    };
+    let names: Vec<String> = infos.iter().map(|i| i.name.clone()).collect();
+    let scope = journal::Scope {
+        scenarios: &names,
+        plans: &config.plans,
+        runs: settings.runs,
+        base_seed: settings.base_seed,
+        cells: 1,
+    };
+    let resumed = if args.resume {
+        Journal::resume(out, &header, &scope).map_err(|e| anyhow!("--resume: {e}"))?
+    } else {
+        None
+    };
+    std::fs::create_dir_all(out)
+        .map_err(|e| anyhow!("--out {}: cannot be created: {e}", out.display()))?;
+    let (journal, recorded) = match resumed {
+        Some((journal, rows)) => (journal, rows.into_iter().map(|(_, r)| r).collect()),
+        None => {
+            if args.resume {
+                eprintln!(
+                    "phantasis: --resume: no journal in {}; starting afresh",
+                    out.display()
+                );
+            }
+            (Journal::create(out, &header)?, Vec::new())
+        }
+    };
+
+    let stop = load::stop_flag()?;
+    let total = resolved.scenarios.len() as u64
+        * settings.plans.len() as u64
+        * shard.count(settings.runs);
     let bar = progress_bar(total);
+    bar.set_position(recorded.len() as u64);
     let tick = || bar.inc(1);
     let control = Control {
         stop: &stop,
         progress: &tick,
     };
-    let batch = mc::run_batch(&resolved.scenarios, settings, control, mc::simulate)?;
+    let sink = |row: &RunRow| journal.record(0, row);
+    let selection = Selection {
+        shard,
+        recorded,
+        sink: Some(&sink),
+    };
+    let batch = mc::run_selected(&resolved.scenarios, settings, selection, control, mc::simulate);
+    let flushed = journal.finish();
+    let batch = batch?;
+    flushed?;
     bar.finish_and_clear();
 
-    mc::write_results(&batch, &resolved.scenarios, &resolved.out)?;
+    mc::write_results(&batch, &resolved.scenarios, out)?;
+    match resolved.shard {
+        Some(shard) => {
+            Manifest::new(config, shard, load::CODE_VERSION, !batch.interrupted).write(out)?;
+        }
+        None => shard::remove_manifest(out)?,
+    }
+    if !batch.interrupted {
+        journal::remove(out)?;
+    }
+    let shard_note = resolved
+        .shard
+        .map_or(String::new(), |s| format!(" (shard {s}), shard.json"));
     println!(
-        "{} of {} runs in {}: summary.md, summary.json, runs.csv, timing.csv, plots/, logs/",
+        "{} of {} runs in {}: summary.md, summary.json, runs.csv, timing.csv, plots/, logs/{shard_note}",
         batch.rows.len(),
         batch.planned,
-        resolved.out.display()
+        out.display()
     );
 
     let failed: Vec<_> = batch.failed().collect();
@@ -215,7 +271,8 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     }
     if batch.interrupted {
         eprintln!(
-            "phantasis: interrupted; {} of {} runs finished and were written",
+            "phantasis: interrupted; {} of {} runs finished and were written; \
+             the same command with --resume goes on",
             batch.rows.len(),
             batch.planned
         );

@@ -2,6 +2,7 @@
 
 mod load;
 pub mod mc;
+pub mod merge;
 pub mod plan;
 pub mod regress;
 pub mod run;

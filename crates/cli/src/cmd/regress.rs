@@ -16,7 +16,6 @@ use std::sync::atomic::AtomicBool;
 use anyhow::{anyhow, Context};
 use phantasis_runner::mc::{self, Control, McSettings};
 use phantasis_runner::regress::{self, Baseline, Config, ScenarioRef, Verdict};
-use phantasis_runner::scenario::Scenario;
 
 /// Flags of `phantasis regress`, as parsed (no I/O).
 #[derive(Debug, clap::Args)]
@@ -121,18 +120,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     } else {
         args.scenarios.clone()
     };
-    let mut scenarios = Vec::new();
-    for file in &files {
-        match Scenario::load(file) {
-            Ok(s) => scenarios.push(s),
-            Err(e) => problems.push(e.to_string()),
-        }
-    }
-    if problems.is_empty() {
-        if let Err(e) = mc::sort_scenarios(&scenarios) {
-            problems.push(e.to_string());
-        }
-    }
+    let scenarios = super::load::scenarios(&files, &mut problems);
     if !problems.is_empty() {
         return Err(anyhow!(problems.join("\n")));
     }
@@ -141,9 +129,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         plans: plans
             .or(recorded.map(|c| c.plans.clone()))
             .unwrap_or_else(|| McSettings::default().plans),
-        threads: args
-            .threads
-            .unwrap_or_else(|| McSettings::default().threads),
+        threads: super::load::threads(args.threads),
         base_seed: args.seed.or(recorded.map(|c| c.base_seed)).unwrap_or(0),
         log_worst: 0,
     };

@@ -1,22 +1,31 @@
 //! `phantasis sweep SCENARIO --tp LIST --fp LIST [--prior LIST] [--assumed-tp LIST]
-//! [--assumed-fp LIST] [--runs N] [--plans A,B,C] [--seed S] [--threads K] [--out DIR]`:
-//! the Monte Carlo over a grid of detector rates (`phantasis_runner::sweep`).
+//! [--assumed-fp LIST] [--runs N] [--plans A,B,C] [--seed S] [--threads K] [--out DIR]
+//! [--shard K/N] [--resume]`: the Monte Carlo over a grid of detector rates
+//! (`phantasis_runner::sweep`).
 //!
 //! LIST is comma-separated numbers; the grid is their cartesian product, and every cell runs
 //! the same seeds. Writes `sweep.csv`, `collision.svg`, `harsh_brake.svg` and
 //! `advantage.svg` into `--out` (default `results/sweep`). Flags are checked before anything
 //! runs (exit 2, one line per problem naming the flag). Exit status: 0; 1 when a run failed;
-//! 130 when stopped by Ctrl-C (nothing is written then).
+//! 130 when stopped by Ctrl-C or SIGTERM (then only the journal is written).
+//!
+//! As in `mc`, every finished run is appended to the journal `runs.partial.csv` in `--out`
+//! (rows keyed by the cell's index in grid order) and `--resume` goes on from it. With
+//! `--shard K/N` the directory gets the shard's per-run rows, `sweep_runs.csv`, and
+//! `shard.json` instead of the aggregates; `phantasis merge` writes the sweep's files from
+//! all shards.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 
 use anyhow::anyhow;
-use phantasis_runner::mc::{Control, McSettings};
+use phantasis_runner::journal::{self, Journal};
+use phantasis_runner::mc::{self, Control, RunRow};
 use phantasis_runner::model::Policy;
-use phantasis_runner::sweep::{self, Grid, SweepSettings};
+use phantasis_runner::shard::{self, Manifest, RunConfig};
+use phantasis_runner::sweep::{self, Grid, SweepSelection, SweepSettings};
+
+use super::load;
 
 /// Flags of `phantasis sweep`, as parsed (no I/O).
 #[derive(Debug, clap::Args)]
@@ -53,6 +62,12 @@ pub struct Args {
     /// Output directory.
     #[arg(long, default_value = "results/sweep")]
     pub out: PathBuf,
+    /// Run only shard K of N: the run indices r with r mod N = K - 1, in every cell.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Go on from the journal (runs.partial.csv) an interrupted run left in --out.
+    #[arg(long)]
+    pub resume: bool,
 }
 
 /// Parses `--plans`: each of A, B, C at most once.
@@ -97,7 +112,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let assumed_tp = list("--assumed-tp", args.assumed_tp.as_ref());
     let assumed_fp = list("--assumed-fp", args.assumed_fp.as_ref());
     let plans = parse_plans(&args.plans, &mut problems);
-    let scenario = match super::load::scenario(&args.scenario) {
+    let scenario = match load::scenario(&args.scenario) {
         Ok(s) => Some(s),
         Err(e) => {
             problems.push(format!("{e:#}"));
@@ -115,40 +130,99 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         },
         runs: args.runs,
         plans,
-        threads: args
-            .threads
-            .unwrap_or_else(|| McSettings::default().threads),
+        threads: load::threads(args.threads),
         base_seed: args.seed,
     };
     if parsed_all {
         problems.extend(settings.validate().iter().map(|e| e.to_string()));
     }
+    let shard = load::shard(args.shard.as_deref(), &mut problems);
     let Some(scenario) = scenario.filter(|_| problems.is_empty()) else {
         return Err(anyhow!(problems.join("\n")));
     };
 
-    let stop = Arc::new(AtomicBool::new(false));
-    let handler_stop = Arc::clone(&stop);
-    ctrlc::set_handler(move || {
-        if handler_stop.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
+    let sharded = args.shard.is_some();
+    let out = &args.out;
+    let info = mc::scenario_infos(std::slice::from_ref(&scenario))?.remove(0);
+    let config = RunConfig::sweep(
+        info.clone(),
+        scenario.nominal().tracker.birth_prior,
+        &settings,
+    );
+    let header = journal::Header {
+        config: config.hash(),
+        shard,
+        version: load::CODE_VERSION.to_string(),
+    };
+    let names = [info.name.clone()];
+    let scope = journal::Scope {
+        scenarios: &names,
+        plans: &config.plans,
+        runs: settings.runs,
+        base_seed: settings.base_seed,
+        cells: settings.grid.cells().len(),
+    };
+    let resumed = if args.resume {
+        Journal::resume(out, &header, &scope).map_err(|e| anyhow!("--resume: {e}"))?
+    } else {
+        None
+    };
+    std::fs::create_dir_all(out)
+        .map_err(|e| anyhow!("--out {}: cannot be created: {e}", out.display()))?;
+    let (journal, recorded) = match resumed {
+        Some(found) => found,
+        None => {
+            if args.resume {
+                eprintln!(
+                    "phantasis: --resume: no journal in {}; starting afresh",
+                    out.display()
+                );
+            }
+            (Journal::create(out, &header)?, Vec::new())
         }
-        eprintln!("\nphantasis: stopping after the runs in progress (Ctrl-C again to quit now)");
-    })
-    .map_err(|e| anyhow!("cannot install the Ctrl-C handler: {e}"))?;
+    };
+
+    let stop = load::stop_flag()?;
     let tick = || {};
     let control = Control {
         stop: &stop,
         progress: &tick,
     };
-    let result = sweep::run_sweep(&scenario, &settings, control)?;
+    let sink = |cell: usize, row: &RunRow| journal.record(cell, row);
+    let selection = SweepSelection {
+        shard,
+        recorded,
+        sink: Some(&sink),
+    };
+    let swept = sweep::run_sweep_selected(&scenario, &settings, selection, control);
+    let flushed = journal.finish();
+    let (result, batches) = swept?;
+    flushed?;
     if result.interrupted {
-        eprintln!("phantasis: interrupted; nothing written");
+        eprintln!(
+            "phantasis: interrupted; the finished runs are in {}: the same command with \
+             --resume goes on",
+            out.join(journal::JOURNAL_FILE).display()
+        );
         return Ok(ExitCode::from(130));
     }
-    let written = sweep::write_sweep(&result, &args.out)?;
+    let written = if sharded {
+        vec![
+            shard::write_sweep_runs(&batches, out)?,
+            Manifest::new(config, shard, load::CODE_VERSION, true).write(out)?,
+        ]
+    } else {
+        shard::remove_manifest(out)?;
+        sweep::write_sweep(&result, out)?
+    };
+    journal::remove(out)?;
+    let shard_note = if sharded {
+        format!(" (shard {shard})")
+    } else {
+        String::new()
+    };
     println!(
-        "{} cells × {} plans × {} runs of {}: {}",
+        "{} cells × {} plans × {} runs of {}{shard_note}: {}",
         settings.grid.cells().len(),
         result.settings.plans.len(),
         settings.runs,

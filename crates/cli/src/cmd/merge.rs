@@ -1,0 +1,72 @@
+//! `phantasis merge DIR... --out DIR`: combines the shard directories of `mc --shard K/N` or
+//! `sweep --shard K/N` into the results the unsharded command writes, byte for byte (all but
+//! the wall-clock `timing.csv`, which is the union of the shards' solve times).
+//!
+//! Every directory is read and checked before anything is written
+//! (`phantasis_runner::shard::merge`): shards of another configuration or code version, a
+//! shard given twice, shards of different N (overlapping run indices), missing shards
+//! (named) and incomplete shards are refused with exit status 2 and one line naming the
+//! directories. Exit status: 0; 1 when the merged results hold failed runs (they are
+//! written, and the failed seeds named).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::anyhow;
+use phantasis_runner::mc::Outcome;
+use phantasis_runner::shard::{self, Merged};
+
+use super::load;
+
+/// Flags of `phantasis merge`, as parsed (no I/O).
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The shard directories (every shard K/N of one run, each once).
+    #[arg(value_name = "DIR", required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Output directory of the merged results.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Runs the command.
+pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
+    let (merged, written) =
+        shard::merge(&args.dirs, &args.out, load::CODE_VERSION).map_err(|e| anyhow!("{e}"))?;
+    let failed: Vec<String> = match &merged {
+        Merged::Mc(batch) => batch
+            .failed()
+            .map(|row| {
+                let message = match &row.outcome {
+                    Outcome::Failed(m) => m.as_str(),
+                    Outcome::Ok(_) => "",
+                };
+                format!(
+                    "  {} plan {} run {} seed {}: {message}",
+                    row.scenario, row.plan, row.run_index, row.seed
+                )
+            })
+            .collect(),
+        Merged::Sweep(sweep) => sweep
+            .failures
+            .iter()
+            .map(|(cell, plan, run, seed, message)| {
+                format!(
+                    "  tp {} fp {} plan {plan} run {run} seed {seed}: {message}",
+                    cell.tp, cell.fp
+                )
+            })
+            .collect(),
+    };
+    println!(
+        "{} shards merged into {}: {} files",
+        args.dirs.len(),
+        args.out.display(),
+        written.len()
+    );
+    if !failed.is_empty() {
+        eprintln!("phantasis: {} runs failed:\n{}", failed.len(), failed.join("\n"));
+        return Ok(ExitCode::from(1));
+    }
+    Ok(ExitCode::SUCCESS)
+}
