@@ -3,9 +3,13 @@
 //! gives, and every result file but `timing.csv` is byte-identical on 1 or 2 threads and for
 //! either order of the scenarios.
 
+mod common;
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
+
+use common::{files, scenario};
 
 use phantasis_runner::mc::{self, Batch, Control, McSettings};
 use phantasis_runner::model::Policy;
@@ -16,13 +20,6 @@ use phantasis_runner::{draw_instance, episode, metrics, Driver};
 
 const RUNS: u64 = 6;
 const BASE_SEED: u64 = 11;
-
-fn scenario(name: &str) -> Scenario {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../scenarios")
-        .join(format!("{name}.toml"));
-    Scenario::load(&path).expect("shipped scenario validates")
-}
 
 fn settings(threads: usize) -> McSettings {
     McSettings {
@@ -41,24 +38,6 @@ fn batch(scenarios: &[Scenario], threads: usize) -> Batch {
         progress: &|| {},
     };
     mc::run_batch(scenarios, &settings(threads), control, mc::simulate).expect("batch runs")
-}
-
-/// Every file under `dir`, relative path to bytes.
-fn files(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
-    let mut out = BTreeMap::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for entry in std::fs::read_dir(&d).expect("readable") {
-            let path = entry.expect("entry").path();
-            if path.is_dir() {
-                stack.push(path);
-            } else {
-                let rel = path.strip_prefix(dir).expect("inside").to_path_buf();
-                out.insert(rel, std::fs::read(&path).expect("readable"));
-            }
-        }
-    }
-    out
 }
 
 #[test]

@@ -3,25 +3,18 @@
 //! what the rows hold. The per-run function here is a fast stand-in whose metrics are a
 //! closed-form function of the seed, so every expectation is computed independently.
 
-use std::path::Path;
+mod common;
+
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use common::{scenario, stand_in, RUNS};
 
 use phantasis_runner::mc::{self, Control, McSettings, Outcome, RunJob};
 use phantasis_runner::metrics::Metrics;
 use phantasis_runner::model::Policy;
 use phantasis_runner::planner::{PlanError, Workspace};
 use phantasis_runner::records::{self, RUNS_COLUMNS};
-use phantasis_runner::scenario::Scenario;
 use phantasis_runner::{draw_instance, RunError};
-
-const RUNS: u64 = 10;
-
-fn scenario(name: &str) -> Scenario {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../scenarios")
-        .join(format!("{name}.toml"));
-    Scenario::load(&path).expect("shipped scenario validates")
-}
 
 fn settings(threads: usize) -> McSettings {
     McSettings {
@@ -30,36 +23,6 @@ fn settings(threads: usize) -> McSettings {
         threads,
         base_seed: 3,
         log_worst: 2,
-    }
-}
-
-/// Metrics as a closed form of (plan, run index).
-fn stand_in(plan: Policy, run_index: u64) -> Metrics {
-    let p = match plan {
-        Policy::A => 0.0,
-        Policy::B => 1.0,
-        _ => 2.0,
-    };
-    let decel = p + run_index as f64 / 4.0;
-    Metrics {
-        collision: plan == Policy::A && run_index % 4 == 1,
-        impact_speed: 0.0,
-        min_gap: if run_index % 2 == 0 {
-            f64::INFINITY
-        } else {
-            run_index as f64
-        },
-        min_ttc: f64::INFINITY,
-        max_decel: decel,
-        max_jerk: 2.0 * decel,
-        rms_jerk: 0.5,
-        harsh_brake: decel > 4.05,
-        comfort_ok: decel <= 4.05,
-        time_lost: 0.1 * p,
-        plan_z_count: 0,
-        solve_us_p50: 1,
-        solve_us_max: 2,
-        suspect_real: run_index >= RUNS / 2,
     }
 }
 
