@@ -1,0 +1,201 @@
+//! `--shard`, `--resume` and `phantasis merge` on the real binary: bad shard values exit 2
+//! naming the flag and write nothing; two `mc` shards merge into the unsharded files; a
+//! shard of another code version is refused; a run killed with SIGKILL midway and resumed
+//! writes the files of an uninterrupted run, byte for byte; a journal of another
+//! configuration is refused and left as it was.
+
+use std::collections::BTreeMap;
+use std::os::unix::process::ExitStatusExt;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn phantasis(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_phantasis"))
+        .args(args)
+        .stdin(Stdio::null())
+        .output()
+        .expect("the binary runs")
+}
+
+fn scenario(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join(format!("../../scenarios/{name}.toml"))
+        .to_str()
+        .expect("utf-8 path")
+        .to_string()
+}
+
+fn path(p: &Path) -> &str {
+    p.to_str().expect("utf-8 path")
+}
+
+/// Every file under `dir` but `timing.csv` (wall clock), relative path to bytes.
+fn files(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
+    let mut out = BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).expect("readable") {
+            let p = entry.expect("entry").path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.file_name().is_some_and(|n| n != "timing.csv") {
+                let rel = p.strip_prefix(dir).expect("inside").to_path_buf();
+                out.insert(rel, std::fs::read(&p).expect("readable"));
+            }
+        }
+    }
+    out
+}
+
+fn assert_same(a: &Path, b: &Path) {
+    let (fa, fb) = (files(a), files(b));
+    assert_eq!(
+        fa.keys().collect::<Vec<_>>(),
+        fb.keys().collect::<Vec<_>>()
+    );
+    for (name, bytes) in &fa {
+        assert!(bytes == &fb[name], "{} differs", name.display());
+    }
+}
+
+#[test]
+fn bad_shard_values_exit_2_naming_the_flag() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let out = dir.path().join("out");
+    let file = scenario("free_road");
+    for bad in ["0/4", "5/4", "1/0", "two", "1/4/2"] {
+        for command in ["mc", "sweep"] {
+            let mut args = vec![command, &file, "--runs", "2", "--out", path(&out)];
+            if command == "sweep" {
+                args.extend(["--tp", "0.9", "--fp", "0.1"]);
+            }
+            args.extend(["--shard", bad]);
+            let o = phantasis(&args);
+            let stderr = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(2), "{command} {bad}: {stderr}");
+            assert!(
+                stderr.contains("--shard") && stderr.contains(bad),
+                "{command} {bad}: {stderr}"
+            );
+            assert_eq!(stderr.lines().count(), 1, "{stderr}");
+            assert!(!out.exists(), "{command} {bad}: something was written");
+        }
+    }
+}
+
+#[test]
+fn two_mc_shards_merge_into_the_unsharded_files() {
+    let root = tempfile::tempdir().expect("tmp");
+    let file = scenario("phantom_ahead");
+    let base = ["mc", &file, "--runs", "5", "--seed", "9", "--log-worst", "1"];
+    let run = |out: &Path, extra: &[&str]| {
+        let mut args = base.to_vec();
+        args.extend(["--out", path(out)]);
+        args.extend_from_slice(extra);
+        let o = phantasis(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    let whole = root.path().join("whole");
+    run(&whole, &["--threads", "2"]);
+    let (s1, s2) = (root.path().join("s1"), root.path().join("s2"));
+    run(&s1, &["--shard", "1/2", "--threads", "1"]);
+    run(&s2, &["--shard", "2/2", "--threads", "2"]);
+    let manifest = std::fs::read_to_string(s1.join("shard.json")).expect("manifest");
+    assert!(manifest.contains("\"version\": \"0.1.0"), "{manifest}");
+    let merged = root.path().join("merged");
+    let o = phantasis(&["merge", path(&s2), path(&s1), "--out", path(&merged)]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_same(&whole, &merged);
+
+    // A shard written by other code.
+    let edited = manifest.replacen("\"version\": \"", "\"version\": \"other ", 1);
+    std::fs::write(s1.join("shard.json"), edited).expect("written");
+    let refused = root.path().join("refused");
+    let o = phantasis(&["merge", path(&s1), path(&s2), "--out", path(&refused)]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("code version"), "{stderr}");
+    assert!(!refused.exists());
+}
+
+#[test]
+fn a_run_killed_with_sigkill_resumes_to_the_uninterrupted_files() {
+    let root = tempfile::tempdir().expect("tmp");
+    let (cut_in, free_road) = (scenario("cut_in"), scenario("free_road"));
+    // 2 scenarios × 40 runs × 3 plans = 240 runs; the journal flushes every 64 (or 2 s).
+    let base = [
+        "mc",
+        &cut_in,
+        &free_road,
+        "--runs",
+        "40",
+        "--seed",
+        "3",
+        "--log-worst",
+        "1",
+        "--threads",
+        "2",
+    ];
+    let with_out = |out: &Path, extra: &[&str]| {
+        let mut args = base.to_vec();
+        args.extend(["--out", path(out)]);
+        args.extend_from_slice(extra);
+        args.iter().map(|s| s.to_string()).collect::<Vec<_>>()
+    };
+    let whole = root.path().join("whole");
+    let o = phantasis(&with_out(&whole, &[]).iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!whole.join("runs.partial.csv").exists(), "journal left behind");
+
+    let killed = root.path().join("killed");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_phantasis"))
+        .args(with_out(&killed, &[]))
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("spawns");
+    let journal = killed.join("runs.partial.csv");
+    let started = Instant::now();
+    loop {
+        let lines = std::fs::read_to_string(&journal).map_or(0, |t| t.lines().count());
+        if lines > 2 {
+            break;
+        }
+        assert!(
+            child.try_wait().expect("waits").is_none(),
+            "the run ended before its journal was flushed"
+        );
+        assert!(started.elapsed() < Duration::from_secs(120), "no flush");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    child.kill().expect("SIGKILL");
+    let status = child.wait().expect("waits");
+    assert_eq!(status.signal(), Some(9), "{status:?}");
+    // Killed midway: some runs journaled, no records written yet.
+    let recorded = std::fs::read_to_string(&journal).expect("journal").lines().count() - 2;
+    assert!(recorded > 0 && recorded < 240, "{recorded} runs journaled");
+    assert!(!killed.join("runs.csv").exists());
+
+    // A journal of another configuration is refused, and left as it was.
+    let before = std::fs::read(&journal).expect("journal");
+    let mut other = with_out(&killed, &["--resume"]);
+    other[6] = "7".to_string(); // --seed 7
+    let o = phantasis(&other.iter().map(String::as_str).collect::<Vec<_>>());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("--resume") && stderr.contains("another configuration"),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read(&journal).expect("journal"), before);
+
+    let resume = with_out(&killed, &["--resume"]);
+    let o = phantasis(&resume.iter().map(String::as_str).collect::<Vec<_>>());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(!stderr.contains("afresh"), "{stderr}");
+    assert!(!journal.exists(), "journal left behind");
+    assert_same(&whole, &killed);
+}
