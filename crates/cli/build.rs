@@ -39,7 +39,10 @@ fn main() {
         }
     }
     if let Some(refs) = git(dir, &["rev-parse", "--git-common-dir"]) {
-        println!("cargo:rerun-if-changed={}", dir.join(refs).join("refs").display());
+        println!(
+            "cargo:rerun-if-changed={}",
+            dir.join(refs).join("refs").display()
+        );
     }
     let version = match git(dir, &["describe", "--always", "--dirty", "--abbrev=12"]) {
         Some(described) if described.ends_with("-dirty") => {

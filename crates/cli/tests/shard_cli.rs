@@ -50,10 +50,7 @@ fn files(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
 
 fn assert_same(a: &Path, b: &Path) {
     let (fa, fb) = (files(a), files(b));
-    assert_eq!(
-        fa.keys().collect::<Vec<_>>(),
-        fb.keys().collect::<Vec<_>>()
-    );
+    assert_eq!(fa.keys().collect::<Vec<_>>(), fb.keys().collect::<Vec<_>>());
     for (name, bytes) in &fa {
         assert!(bytes == &fb[name], "{} differs", name.display());
     }
@@ -88,7 +85,16 @@ fn bad_shard_values_exit_2_naming_the_flag() {
 fn two_mc_shards_merge_into_the_unsharded_files() {
     let root = tempfile::tempdir().expect("tmp");
     let file = scenario("phantom_ahead");
-    let base = ["mc", &file, "--runs", "5", "--seed", "9", "--log-worst", "1"];
+    let base = [
+        "mc",
+        &file,
+        "--runs",
+        "5",
+        "--seed",
+        "9",
+        "--log-worst",
+        "1",
+    ];
     let run = |out: &Path, extra: &[&str]| {
         let mut args = base.to_vec();
         args.extend(["--out", path(out)]);
@@ -144,9 +150,17 @@ fn a_run_killed_with_sigkill_resumes_to_the_uninterrupted_files() {
         args.iter().map(|s| s.to_string()).collect::<Vec<_>>()
     };
     let whole = root.path().join("whole");
-    let o = phantasis(&with_out(&whole, &[]).iter().map(String::as_str).collect::<Vec<_>>());
+    let o = phantasis(
+        &with_out(&whole, &[])
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(!whole.join("runs.partial.csv").exists(), "journal left behind");
+    assert!(
+        !whole.join("runs.partial.csv").exists(),
+        "journal left behind"
+    );
 
     let killed = root.path().join("killed");
     let mut child = Command::new(env!("CARGO_BIN_EXE_phantasis"))
@@ -174,7 +188,11 @@ fn a_run_killed_with_sigkill_resumes_to_the_uninterrupted_files() {
     let status = child.wait().expect("waits");
     assert_eq!(status.signal(), Some(9), "{status:?}");
     // Killed midway: some runs journaled, no records written yet.
-    let recorded = std::fs::read_to_string(&journal).expect("journal").lines().count() - 2;
+    let recorded = std::fs::read_to_string(&journal)
+        .expect("journal")
+        .lines()
+        .count()
+        - 2;
     assert!(recorded > 0 && recorded < 240, "{recorded} runs journaled");
     assert!(!killed.join("runs.csv").exists());
 

@@ -194,6 +194,9 @@ impl Inner {
     }
 }
 
+/// A journal opened to go on with, and the `(cell, row)` pairs it recorded.
+pub type Resumed = (Journal, Vec<(usize, RunRow)>);
+
 /// An open journal, shared by the workers of a batch.
 pub struct Journal {
     path: PathBuf,
@@ -248,7 +251,7 @@ impl Journal {
         dir: &Path,
         header: &Header,
         scope: &Scope<'_>,
-    ) -> Result<Option<(Journal, Vec<(usize, RunRow)>)>, McError> {
+    ) -> Result<Option<Resumed>, McError> {
         let path = dir.join(JOURNAL_FILE);
         let bytes = match std::fs::read(&path) {
             Ok(b) => b,
@@ -256,20 +259,14 @@ impl Journal {
             Err(e) => return Err(McError::io(&path, e)),
         };
         // Only whole lines count: a kill during a flush can leave a torn last line.
-        let whole = bytes
-            .iter()
-            .rposition(|&b| b == b'\n')
-            .map_or(0, |i| i + 1);
+        let whole = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
         let text = String::from_utf8_lossy(&bytes[..whole]);
         let Some(first_end) = text.find('\n') else {
             return Ok(None);
         };
         let first = &text[..first_end];
         let found = Header::parse(first).ok_or_else(|| {
-            journal_error(
-                &path,
-                format!("`{first}` is not a {JOURNAL_FORMAT} header"),
-            )
+            journal_error(&path, format!("`{first}` is not a {JOURNAL_FORMAT} header"))
         })?;
         let differs = |what: &str, theirs: &str, ours: &str| {
             journal_error(
@@ -319,7 +316,9 @@ impl Journal {
             let line = i + 3;
             let record = record.map_err(|e| journal_error(&path, format!("line {line}: {e}")))?;
             let (cell, row) = parse_record(&record)
-                .and_then(|(cell, row)| check_row(cell, &row, scope, header.shard).map(|()| (cell, row)))
+                .and_then(|(cell, row)| {
+                    check_row(cell, &row, scope, header.shard).map(|()| (cell, row))
+                })
                 .map_err(|m| journal_error(&path, format!("line {line}: {m}")))?;
             if seen.insert((cell, row.scenario.clone(), row.plan, row.run_index)) {
                 rows.push((cell, row));
@@ -465,7 +464,10 @@ mod tests {
             .expect("a journal");
         assert_eq!(rows, written.to_vec());
         // Float fields hold the same bits (PartialEq would also accept 0.0 for -0.0).
-        let bits = |r: &RunRow| r.metrics().map(|m| (m.time_lost.to_bits(), m.min_ttc.to_bits()));
+        let bits = |r: &RunRow| {
+            r.metrics()
+                .map(|m| (m.time_lost.to_bits(), m.min_ttc.to_bits()))
+        };
         assert_eq!(bits(&rows[0].1), bits(&written[0].1));
         // The torn tail is cut before appending goes on.
         assert_eq!(std::fs::metadata(&path).expect("meta").len(), whole as u64);
@@ -494,7 +496,10 @@ mod tests {
             .err()
             .expect("refused")
             .to_string();
-        assert!(err.contains("another configuration (00ff; this run: 00fe)"), "{err}");
+        assert!(
+            err.contains("another configuration (00ff; this run: 00fe)"),
+            "{err}"
+        );
         let moved = Header {
             shard: Shard { k: 1, n: 3 },
             ..header()
@@ -512,7 +517,10 @@ mod tests {
             .err()
             .expect("refused")
             .to_string();
-        assert!(err.contains("line 3: run 3 is not a run of shard 2/3"), "{err}");
+        assert!(
+            err.contains("line 3: run 3 is not a run of shard 2/3"),
+            "{err}"
+        );
         // No journal at all: start afresh.
         let empty = tempfile::tempdir().expect("tmp");
         assert!(Journal::resume(empty.path(), &header(), &scope(&names))

@@ -141,7 +141,10 @@ fn texts(v: &[f64]) -> Vec<String> {
 
 fn numbers(v: &[String]) -> Result<Vec<f64>, String> {
     v.iter()
-        .map(|t| t.parse::<f64>().map_err(|_| format!("`{t}` is not a number")))
+        .map(|t| {
+            t.parse::<f64>()
+                .map_err(|_| format!("`{t}` is not a number"))
+        })
         .collect()
 }
 
@@ -321,8 +324,8 @@ impl Manifest {
                 dir.display()
             ))
         })?;
-        let manifest: Manifest = serde_json::from_str(&text)
-            .map_err(|e| refused(format!("{}: {e}", path.display())))?;
+        let manifest: Manifest =
+            serde_json::from_str(&text).map_err(|e| refused(format!("{}: {e}", path.display())))?;
         if manifest.format != MANIFEST_FORMAT {
             return Err(refused(format!(
                 "{}: format `{}`, expected {MANIFEST_FORMAT}",
@@ -417,7 +420,11 @@ fn read_rows(dir: &Path, manifest: &Manifest) -> Result<Vec<(usize, RunRow)>, Me
                 .map_err(|e| bad("timing.csv", line, e.to_string()))?;
             let t: Vec<&str> = time.iter().collect();
             if t.len() != TIMING_COLUMNS.len() || t[..4] != fields.get(..4).unwrap_or(&[])[..] {
-                return Err(bad("timing.csv", line, "does not match runs.csv".to_string()));
+                return Err(bad(
+                    "timing.csv",
+                    line,
+                    "does not match runs.csv".to_string(),
+                ));
             }
             let solve = parse_timing_fields(t[4], t[5]).map_err(|m| bad("timing.csv", line, m))?;
             let row = parse_runs_record(&fields, solve).map_err(|m| bad("runs.csv", line, m))?;
@@ -536,9 +543,9 @@ pub fn merge(
     }
     check_set(&shards, version)?;
     let config = &shards[0].1.config;
-    let cells = config.cells().map_err(|m| {
-        refused(format!("{}: sweep grid: {m}", shards[0].0.display()))
-    })?;
+    let cells = config
+        .cells()
+        .map_err(|m| refused(format!("{}: sweep grid: {m}", shards[0].0.display())))?;
     let names: Vec<String> = config.scenarios.iter().map(|s| s.name.clone()).collect();
     let scope = journal::Scope {
         scenarios: &names,
@@ -550,8 +557,8 @@ pub fn merge(
     let mut all: Vec<(usize, RunRow)> = Vec::new();
     for (dir, m) in &shards {
         let rows = read_rows(dir, m)?;
-        let expected = m.shard.count(config.runs)
-            * (names.len() * config.plans.len() * cells) as u64;
+        let expected =
+            m.shard.count(config.runs) * (names.len() * config.plans.len() * cells) as u64;
         let mut seen = BTreeSet::new();
         for (cell, row) in &rows {
             journal::check_row(*cell, row, &scope, m.shard)
@@ -703,10 +710,14 @@ mod tests {
     fn shard_text_is_checked() {
         assert_eq!(Shard::parse("2/8"), Ok(Shard { k: 2, n: 8 }));
         assert_eq!(Shard::parse(" 1 / 1 "), Ok(Shard::WHOLE));
-        for bad in ["0/4", "5/4", "1/0", "x", "1/", "/4", "-1/4", "1/4/2", "1.5/4"] {
+        for bad in [
+            "0/4", "5/4", "1/0", "x", "1/", "/4", "-1/4", "1/4/2", "1.5/4",
+        ] {
             assert!(Shard::parse(bad).is_err(), "{bad}");
         }
-        assert!(Shard::parse("5/4").unwrap_err().contains("between 1 and N = 4"));
+        assert!(Shard::parse("5/4")
+            .unwrap_err()
+            .contains("between 1 and N = 4"));
         assert_eq!(Shard { k: 3, n: 4 }.to_string(), "3/4");
     }
 

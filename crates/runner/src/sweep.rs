@@ -58,9 +58,9 @@ use plotters::prelude::*;
 
 use crate::error::RunError;
 use crate::mc::{self, Batch, Control, McError, McSettings, RunJob, RunRow};
-use crate::shard::Shard;
 use crate::metrics::{self, Metrics};
 use crate::records::fmt_f64;
+use crate::shard::Shard;
 use crate::stats::{Mean, Rate};
 use crate::{draw_instance, episode, Driver};
 
@@ -439,6 +439,9 @@ pub fn run_sweep(
     run_sweep_selected(scenario, settings, SweepSelection::default(), control).map(|(s, _)| s)
 }
 
+/// What receives each new row of a sweep, with its cell's index in grid order.
+pub type CellSink<'a> = dyn Fn(usize, &RunRow) + Sync + 'a;
+
 /// Which runs of a sweep this process does: [`mc::Selection`] per cell, with rows keyed by
 /// the cell's index in grid order.
 #[derive(Default)]
@@ -448,7 +451,7 @@ pub struct SweepSelection<'a> {
     /// Rows recorded earlier, as `(cell index, row)`: not run again.
     pub recorded: Vec<(usize, RunRow)>,
     /// Called with every new row and its cell index.
-    pub sink: Option<&'a (dyn Fn(usize, &RunRow) + Sync)>,
+    pub sink: Option<&'a CellSink<'a>>,
 }
 
 /// [`run_sweep`] over the runs of `selection`; also returns each cell's batch (in grid

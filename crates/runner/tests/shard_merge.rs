@@ -103,7 +103,9 @@ fn three_mc_shards_merge_into_the_unsharded_files() {
     assert_eq!(deterministic(&b.rows), deterministic(&batch.rows));
     // Everything but the wall-clock timing.csv, byte for byte; 6 logs among them.
     assert_same_files(&whole, &merged, &["timing.csv"]);
-    let logs = std::fs::read_dir(merged.join("logs")).expect("logs").count();
+    let logs = std::fs::read_dir(merged.join("logs"))
+        .expect("logs")
+        .count();
     assert_eq!(logs, 2 * 3);
     // timing.csv lists the same runs in the same order.
     let keys = |dir: &Path| -> Vec<String> {
@@ -202,7 +204,12 @@ fn overlapping_shards_are_refused() {
     let ok = root.path().join("ok");
     shard::merge(&dirs, &ok, VERSION).expect("merges");
     std::fs::remove_dir_all(&ok).expect("removed");
-    let twice = vec![dirs[0].clone(), dirs[1].clone(), dirs[1].clone(), dirs[2].clone()];
+    let twice = vec![
+        dirs[0].clone(),
+        dirs[1].clone(),
+        dirs[1].clone(),
+        dirs[2].clone(),
+    ];
     refused(&twice, "shard 2/3 is given twice");
     // A shard of another split: runs 0, 2, 4, ... overlap shard 1/3's 0, 3, 6, ...
     let half = root.path().join("half");
@@ -214,7 +221,10 @@ fn overlapping_shards_are_refused() {
         false,
     );
     let mixed = vec![dirs[0].clone(), half, dirs[2].clone()];
-    refused(&mixed, "split into different numbers of shards, so their run indices overlap");
+    refused(
+        &mixed,
+        "split into different numbers of shards, so their run indices overlap",
+    );
 }
 
 #[test]
@@ -250,8 +260,11 @@ fn mismatched_missing_and_incomplete_shards_are_refused() {
     refused(&dirs, "written by different code versions");
     // ... and shards of another version than the merging program.
     let out = root.path().join("merged");
-    let err = shard::merge(&dirs[2..], &out, VERSION).err().expect("refused");
-    assert!(err.to_string().contains("this program is `test 1 (abc)`"), "{err}");
+    let err = shard::merge(&dirs[2..], &out, VERSION).expect_err("refused");
+    assert!(
+        err.to_string().contains("this program is `test 1 (abc)`"),
+        "{err}"
+    );
     m.version = VERSION.to_string();
     m.write(&dirs[2]).expect("written");
 

@@ -213,9 +213,8 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     };
 
     let stop = load::stop_flag()?;
-    let total = resolved.scenarios.len() as u64
-        * settings.plans.len() as u64
-        * shard.count(settings.runs);
+    let total =
+        resolved.scenarios.len() as u64 * settings.plans.len() as u64 * shard.count(settings.runs);
     let bar = progress_bar(total);
     bar.set_position(recorded.len() as u64);
     let tick = || bar.inc(1);
@@ -229,7 +228,13 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         recorded,
         sink: Some(&sink),
     };
-    let batch = mc::run_selected(&resolved.scenarios, settings, selection, control, mc::simulate);
+    let batch = mc::run_selected(
+        &resolved.scenarios,
+        settings,
+        selection,
+        control,
+        mc::simulate,
+    );
     let flushed = journal.finish();
     let batch = batch?;
     flushed?;

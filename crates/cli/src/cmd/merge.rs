@@ -65,7 +65,11 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         written.len()
     );
     if !failed.is_empty() {
-        eprintln!("phantasis: {} runs failed:\n{}", failed.len(), failed.join("\n"));
+        eprintln!(
+            "phantasis: {} runs failed:\n{}",
+            failed.len(),
+            failed.join("\n")
+        );
         return Ok(ExitCode::from(1));
     }
     Ok(ExitCode::SUCCESS)
