@@ -2,7 +2,8 @@
 //! naming the flag and write nothing; two `mc` shards merge into the unsharded files; a
 //! shard of another code version is refused; a run killed with SIGKILL midway and resumed
 //! writes the files of an uninterrupted run, byte for byte; a journal of another
-//! configuration is refused and left as it was.
+//! configuration is refused and left as it was; a sweep stopped by SIGTERM (exit 130, its
+//! journal flushed) and resumed writes the files of an uninterrupted sweep.
 
 use std::collections::BTreeMap;
 use std::os::unix::process::ExitStatusExt;
@@ -216,4 +217,79 @@ fn a_run_killed_with_sigkill_resumes_to_the_uninterrupted_files() {
     assert!(!stderr.contains("afresh"), "{stderr}");
     assert!(!journal.exists(), "journal left behind");
     assert_same(&whole, &killed);
+}
+
+#[test]
+fn a_sweep_stopped_by_sigterm_resumes_to_the_uninterrupted_files() {
+    let root = tempfile::tempdir().expect("tmp");
+    let file = scenario("cut_in");
+    // 4 cells × 3 plans × 20 runs = 240 runs.
+    let base = [
+        "sweep",
+        &file,
+        "--tp",
+        "0.6,0.9",
+        "--fp",
+        "0.1,0.3",
+        "--runs",
+        "20",
+        "--threads",
+        "2",
+    ];
+    let with_out = |out: &Path, extra: &[&str]| {
+        let mut args: Vec<String> = base.iter().map(|s| s.to_string()).collect();
+        args.extend(["--out".to_string(), path(out).to_string()]);
+        args.extend(extra.iter().map(|s| s.to_string()));
+        args
+    };
+    let whole = root.path().join("whole");
+    let o = phantasis(
+        &with_out(&whole, &[])
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+
+    let stopped = root.path().join("stopped");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_phantasis"))
+        .args(with_out(&stopped, &[]))
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("spawns");
+    let journal = stopped.join("runs.partial.csv");
+    let started = Instant::now();
+    while std::fs::read_to_string(&journal).map_or(0, |t| t.lines().count()) <= 2 {
+        assert!(child.try_wait().expect("waits").is_none(), "ended too soon");
+        assert!(started.elapsed() < Duration::from_secs(120), "no flush");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    // What a Slurm time limit sends.
+    let term = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(term.success());
+    let status = child.wait().expect("waits");
+    assert_eq!(status.code(), Some(130), "{status:?}");
+    // Stopped in good order: the journal holds every finished run; no aggregates written.
+    let recorded = std::fs::read_to_string(&journal)
+        .expect("journal")
+        .lines()
+        .count()
+        - 2;
+    assert!(recorded > 0 && recorded < 240, "{recorded} runs journaled");
+    assert!(!stopped.join("sweep.csv").exists());
+
+    let o = phantasis(
+        &with_out(&stopped, &["--resume"])
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!journal.exists(), "journal left behind");
+    assert_same(&whole, &stopped);
 }
