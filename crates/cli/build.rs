@@ -33,16 +33,23 @@ fn main() {
     for watched in ["crates", "Cargo.toml", "Cargo.lock"] {
         println!("cargo:rerun-if-changed={}", root.join(watched).display());
     }
-    for git_path in ["HEAD", "index"] {
-        if let Some(p) = git(dir, &["rev-parse", "--git-path", git_path]) {
-            println!("cargo:rerun-if-changed={}", dir.join(p).display());
-        }
+    // The checkout's HEAD, index and current branch ref (not every ref of the repository).
+    let mut git_paths = vec![
+        "HEAD".to_string(),
+        "index".to_string(),
+        "packed-refs".to_string(),
+    ];
+    if let Some(branch) = git(dir, &["rev-parse", "--symbolic-full-name", "HEAD"]) {
+        git_paths.push(branch);
     }
-    if let Some(refs) = git(dir, &["rev-parse", "--git-common-dir"]) {
-        println!(
-            "cargo:rerun-if-changed={}",
-            dir.join(refs).join("refs").display()
-        );
+    for git_path in &git_paths {
+        // A watched path that does not exist would re-run this script on every build.
+        if let Some(p) = git(dir, &["rev-parse", "--git-path", git_path]) {
+            let p = dir.join(p);
+            if p.exists() {
+                println!("cargo:rerun-if-changed={}", p.display());
+            }
+        }
     }
     let version = match git(dir, &["describe", "--always", "--dirty", "--abbrev=12"]) {
         Some(described) if described.ends_with("-dirty") => {

@@ -59,7 +59,8 @@ check_completed() {
 
 args=(scenarios/cut_in.toml scenarios/free_road.toml --runs 40 --seed 7 --log-worst 1)
 t1=$(now)
-read -r array merge < <(scripts/slurm/submit.sh mc 4 "$work/cluster" -- "${args[@]}")
+ids=$(scripts/slurm/submit.sh mc 4 "$work/cluster" -- "${args[@]}")
+read -r array merge <<<"$ids"
 wait_jobs "$array,$merge"
 echo "ci-test: 4-task array and merge done in $(since "$t1") s"
 check_completed "$array" 4

@@ -627,6 +627,7 @@ pub fn merge(
                 }
             }
             let mut written = mc::write_tables(&batch, out)?;
+            remove_manifest(out)?;
             for (source, name) in logs {
                 let target = out.join("logs").join(&name);
                 let bytes = std::fs::read(&source).map_err(|e| McError::io(&source, e))?;
@@ -663,6 +664,7 @@ pub fn merge(
                 .collect();
             let merged = sweep::assemble(&names[0], prior, &settings, &batches, false);
             let written = sweep::write_sweep(&merged, out)?;
+            remove_manifest(out)?;
             Ok((Merged::Sweep(merged), written))
         }
     }
