@@ -40,22 +40,33 @@
 //! handled by sequential convex programming with a trust region.
 //!
 //! Key design decision: *one problem, built from the mathematics, solved exactly, in
-//! deviation coordinates, by a cached solver.* The rows and cones are generated from
+//! deviation coordinates, with a certificate.* The rows and cones are generated from
 //! `planner.md`'s formulas; the variables are deviations from the constant-speed
-//! extrapolation of the pins (absolute positions are badly conditioned); a [`Workspace`]
-//! keeps one clarabel solver per problem structure and only overwrites its data between
-//! replans; the solver only sees the rows that can matter (rows near or beyond their bound
-//! at the unconstrained optimum, every cone), and every dropped row is checked on the
-//! solution and added back when violated, which keeps the optimum exact; and solver outcomes are data, not errors: anything but `SolverStatus::Solved`
-//! (after one re-solve with clarabel's default settings) or a solution that violates a row by
-//! more than 1e-6 becomes plan Z with its reason. Malformed requests are [`PlanError`]s
-//! naming the field.
+//! extrapolation of the pins (absolute positions are badly conditioned). Each replan first
+//! checks feasibility exactly: the full brake at `a_min` from the pins has the smallest
+//! position and speed at every index, and every speed-limit, gap and Plan-Z row grows with
+//! both, so the problem is feasible exactly when the full brake is; otherwise it is plan Z
+//! at once. Then an active-set solve (`active`: Newton steps on the rows and cones held as
+//! equalities, with P's sparse factorization) returns the optimum when it can prove it — a
+//! Karush-Kuhn-Tucker certificate: every row and cone met, every multiplier nonnegative,
+//! stationarity to 1e-8. When it cannot (the risk term on, a branch weight of 0, too many
+//! working-set changes), clarabel's interior-point method solves the problem: a
+//! [`Workspace`] keeps one clarabel solver per problem structure and only overwrites its data
+//! between replans, and the solver only sees the rows that can matter (rows near or beyond
+//! their bound at the unconstrained optimum, every cone), every dropped row being checked on
+//! the solution and added back when violated, which keeps the optimum exact. Solver outcomes
+//! are data, not errors: anything but `SolverStatus::Solved` (after one re-solve with
+//! clarabel's default settings) or a solution that violates a row by more than 1e-6 becomes
+//! plan Z with its reason. A result's `iterations` counts clarabel's interior-point
+//! iterations: 0 when the certificate decided. Malformed requests are [`PlanError`]s naming
+//! the field.
 //!
 //! Modules follow the mathematics: `grid` (indices, differences, deviation coordinates),
 //! `cost` (eq. 1 and its quadratic form), `constraints` (speed, acceleration, gap, Plan-Z
 //! cones, trust region, the solution check), `policies` (A, B, C, Z, the most critical
 //! object, eq. 5, the brake profile), `risk` (the risk term and its convexification),
-//! `solve` (clarabel, the workspace, the fallback rules) and `validate` (the request).
+//! `active` (the certified active-set solve), `solve` (the feasibility check, clarabel, the
+//! workspace, the fallback rules) and `validate` (the request).
 
 mod active;
 mod constraints;

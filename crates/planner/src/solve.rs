@@ -1,5 +1,6 @@
-//! One replan: build the problem of a policy, solve it with clarabel (the sequential convex
-//! loop when the risk term is on), check the solution, and fall back to plan Z when needed.
+//! One replan: build the problem of a policy, certify infeasibility with the full brake,
+//! solve it with the certified active-set solve or else clarabel (the sequential convex loop
+//! when the risk term is on), check the solution, and fall back to plan Z when needed.
 //!
 //! clarabel solves `min ½ xᵀPx + qᵀx` s.t. `Ax + s = b`, `s ∈ K`, with K the nonnegative
 //! orthant of the linear rows followed by one `SecondOrderConeT(3)` per Plan-Z row. The
