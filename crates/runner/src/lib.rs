@@ -7,6 +7,10 @@
 //! and never feed back into the loop. Randomness is explicit ([`seeds`]): a run's seed comes
 //! from (base seed, scenario name, run index), and the world's and the sensor's draws come
 //! from separate streams, so plans are compared on common random numbers.
+//!
+//! The same derivation lets a long batch lose nothing and scale out: finished runs are
+//! journaled as they go and a killed batch resumes from its journal ([`journal`]), and a batch
+//! splits into shards of run indices whose merge is byte-identical to the whole ([`shard`]).
 
 pub mod episode;
 pub mod error;
