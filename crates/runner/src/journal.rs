@@ -29,7 +29,7 @@
 //!
 //! [`Journal::resume`] reads the rows, checks that each belongs to the configuration (known
 //! scenario and plan, run index in range and in the shard, seed equal to
-//! [`run_seed`](crate::seeds::run_seed)), keeps the first row of a run recorded twice, cuts
+//! [`run_seed`]), keeps the first row of a run recorded twice, cuts
 //! the file after its last whole line and appends from there. A journal with another header
 //! is refused, naming what differs. When the batch ends uninterrupted and its records are
 //! written, the journal is removed ([`remove`]).
