@@ -22,9 +22,9 @@ pub mod world;
 
 pub use params::{DetectorRates, PlannerParams, Policy, RatesError, Weighting};
 pub use perception::{Detection, Origin, SensorPose, Track, TruthObject};
-pub use plan::{Branch, ObjectPrediction, PlanRequest, PlanResult, Weights};
+pub use plan::{Branch, ObjectKind, ObjectPrediction, PlanRequest, PlanResult, Weights};
 pub use time::Micros;
 pub use world::{
-    ControllerParams, EgoState, LateralMotion, ObjectScript, OrientedBox, PathFrame, PathSpec,
-    PhantomSource, SensorSettings, SpeedProfile, TrackerSettings, VehicleParams,
+    ControllerParams, CrossingLane, EgoState, LateralMotion, ObjectScript, Occluder, OcclusionSettings,
+    OrientedBox, PathFrame, PathSpec, PhantomSource, Side, SensorSettings, SpeedProfile, TrackerSettings, VehicleParams,
 };

@@ -23,6 +23,29 @@ pub struct ObjectPrediction {
     /// Whether the object is on the ego's path at each support index (default: all true).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub present: Option<Vec<bool>>,
+    /// What the object is: a track (default) or a hypothetical object at the border of the
+    /// field of view.
+    #[serde(default, skip_serializing_if = "ObjectKind::is_tracked")]
+    pub kind: ObjectKind,
+}
+
+/// What an object handed to the planner stands for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ObjectKind {
+    /// A track of the tracker (its existence is the tracker's).
+    #[default]
+    Tracked,
+    /// A hypothetical object where a hidden lane meets the visible field (Taş & Stiller
+    /// 2018): policy A ignores it, B treats it as real, C keeps only its Plan-Z rows.
+    Hypothetical,
+}
+
+impl ObjectKind {
+    /// Whether this is a track (the default, left out of JSON).
+    pub fn is_tracked(&self) -> bool {
+        *self == ObjectKind::Tracked
+    }
 }
 
 impl ObjectPrediction {

@@ -181,6 +181,22 @@ pub enum LateralMotion {
         /// Final lateral offset, m.
         to_d_m: f64,
     },
+    /// Drives across the ego path, as a vehicle on a crossing lane: standing until `at_s`,
+    /// then moving from its initial offset toward the path (toward `d = 0` and beyond) at
+    /// `speed_mps`. With `decel_mps2 > 0` it yields: it brakes at `decel_mps2` so as to stand
+    /// with its centre at `stop_d_m` (its stop line), braking at once when it is already
+    /// closer than its braking distance. With `decel_mps2 = 0` it does not yield and crosses
+    /// at constant speed (`stop_d_m` is then unused).
+    Cross {
+        /// Time it starts moving, s.
+        at_s: f64,
+        /// Its speed toward and across the path, m/s (> 0).
+        speed_mps: f64,
+        /// Lateral offset of its centre where it stands when it yields, m.
+        stop_d_m: f64,
+        /// Its braking deceleration when it yields, m/s² (0: it does not yield).
+        decel_mps2: f64,
+    },
 }
 
 /// A real object with scripted motion in the ego path's coordinates.
@@ -294,4 +310,104 @@ pub enum PathSpec {
         /// At least two distinct points, m.
         points: Vec<[f64; 2]>,
     },
+}
+
+/// A box that blocks the sensor's line of sight (a building, a hedge, a parked truck): its
+/// centre in the ego path's coordinates and its size, aligned with the path there.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Occluder {
+    /// Arc length of the centre along the ego path, m.
+    pub s_m: f64,
+    /// Lateral offset of the centre, m (positive left).
+    pub d_m: f64,
+    /// Extent along the path, m.
+    pub length_m: f64,
+    /// Extent across the path, m.
+    pub width_m: f64,
+}
+
+/// The side of the ego path a crossing lane's traffic comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Side {
+    /// From the left (positive lateral offsets), moving toward negative offsets.
+    Left,
+    /// From the right (negative lateral offsets), moving toward positive offsets.
+    Right,
+}
+
+impl Side {
+    /// The sign of the lateral offsets on this side: +1 left, -1 right.
+    pub fn sign(self) -> f64 {
+        match self {
+            Side::Left => 1.0,
+            Side::Right => -1.0,
+        }
+    }
+}
+
+/// A lane that crosses the ego path at right angles (the cross street of an intersection),
+/// with traffic coming toward the ego path from one side. Its centre line is the path's
+/// normal at `s_m`; the lane is the set of points `(s_m, side · r)` for distances `r >= 0`
+/// from the ego path's centre line. Its *conflict zone* on the ego path is
+/// `[s_m - width_m/2, s_m + width_m/2]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CrossingLane {
+    /// Lane id (hypothetical objects on it are named after it).
+    pub id: u32,
+    /// Arc length of the lane's centre line on the ego path, m.
+    pub s_m: f64,
+    /// Lane width, m; the conflict zone's extent along the ego path.
+    pub width_m: f64,
+    /// The side its traffic comes from.
+    pub from: Side,
+    /// Its speed limit: the speed of a hypothetical object on it, m/s.
+    pub speed_limit_mps: f64,
+}
+
+impl CrossingLane {
+    /// Start of the conflict zone on the ego path (arc length), m.
+    pub fn zone_start_m(&self) -> f64 {
+        self.s_m - 0.5 * self.width_m
+    }
+
+    /// End of the conflict zone on the ego path (arc length), m.
+    pub fn zone_end_m(&self) -> f64 {
+        self.s_m + 0.5 * self.width_m
+    }
+}
+
+/// Settings of the hypothetical objects at the border of the field of view and of their
+/// release (Taş & Stiller 2018).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OcclusionSettings {
+    /// Comfortable deceleration: a tracked vehicle that can stop before the conflict zone
+    /// at it, `u²/(2 b_comfort) < distance`, is taken to yield, m/s² (positive).
+    pub b_comfort_mps2: f64,
+    /// Acceleration the ego is credited with when it checks whether it clears a conflict
+    /// zone before a hypothetical object arrives, m/s² (positive).
+    pub a_clear_mps2: f64,
+    /// Time a vehicle that left the hidden part may stay untracked (missed detections and
+    /// the tracker's confirmation); the hypothetical object stands that much travel closer
+    /// than the visible border, s.
+    pub detect_latency_s: f64,
+    /// Step of the search for the visible border along a lane, m (then bisected to 1 cm).
+    pub lane_step_m: f64,
+    /// Body length of a hypothetical vehicle, m.
+    pub length_m: f64,
+}
+
+impl Default for OcclusionSettings {
+    fn default() -> Self {
+        Self {
+            b_comfort_mps2: 3.0,
+            a_clear_mps2: 1.0,
+            detect_latency_s: 0.5,
+            lane_step_m: 0.5,
+            length_m: 4.5,
+        }
+    }
 }

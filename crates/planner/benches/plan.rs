@@ -25,6 +25,7 @@ fn scene(policy: Policy) -> PlanRequest {
         std: (0..n).map(|i| 0.3 + 0.05 * t(i)).collect(),
         speed: vec![10.0; n],
         present: None,
+        kind: phantasis_model::ObjectKind::Tracked,
     };
     let suspect = ObjectPrediction {
         id: 2,
@@ -33,6 +34,7 @@ fn scene(policy: Policy) -> PlanRequest {
         std: vec![0.5; n],
         speed: vec![0.0; n],
         present: None,
+        kind: phantasis_model::ObjectKind::Tracked,
     };
     PlanRequest {
         params,

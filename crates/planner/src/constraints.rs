@@ -6,13 +6,18 @@
 //!   present (`v_{n-2}` at the last index);
 //! - Plan Z, `i = P..2P-1`: with `y_i = lo_i + stop_i - d0 - s_i - t_react · v_i`,
 //!   `‖(√2 · v_i, y_i - b_safe)‖₂ <= y_i + b_safe`, i.e. `v_i² <= 2 · b_safe · y_i`,
-//!   where `stop_i = max(u_i, 0)² / (2 · b_obj)`;
+//!   where `stop_i = max(u_i, 0)² / (2 · b_obj)`; for a hypothetical object (a crossing
+//!   object, `u = 0`) also at the next plan's first pinned state, `s_2P` with the backward
+//!   speed `(s_2P - s_2P-1)/ts`, which is what the next plan's pinned stopping-distance
+//!   check reads: so the brake before the conflict zone stays possible from plan to plan
+//!   (recursive feasibility; without this row the next plan's pins may sit one step's travel
+//!   inside the bound and fall back to plan Z);
 //! - the trust region `|x_c - x̄_c| <= Δ` of the sequential convex loop.
 //!
 //! The same rows check a returned solution: a row violated by more than 1e-6 relative to
 //! the magnitude of its terms makes the plan fall back to Z.
 
-use phantasis_model::{ObjectPrediction, PlannerParams};
+use phantasis_model::{ObjectKind, ObjectPrediction, PlannerParams};
 
 use crate::grid::{Frame, Layout, Lin};
 
@@ -194,6 +199,27 @@ impl Constraints {
                 parts: [y.plus(b), v, y.plus(-b)],
                 kind: Kind::PlanZ(object.id),
                 index: i,
+            });
+        }
+        let last = 2 * layout.pin;
+        if object.kind == ObjectKind::Hypothetical && object.is_present(last) {
+            // The next plan's first pinned state: s_2P at the backward speed
+            // (s_2P - s_2P-1)/ts, as the pinned stopping-distance check reads it.
+            let bound = lower_bound(object, last, params, frame) - params.d0;
+            let y = Lin::new(layout, frame, 0, &[(last, -1.0 - r), (last - 1, r)]).plus(bound);
+            let v = Lin::new(
+                layout,
+                frame,
+                0,
+                &[
+                    (last, std::f64::consts::SQRT_2 / ts),
+                    (last - 1, -std::f64::consts::SQRT_2 / ts),
+                ],
+            );
+            self.cones.push(Cone {
+                parts: [y.plus(b), v, y.plus(-b)],
+                kind: Kind::PlanZ(object.id),
+                index: last,
             });
         }
     }

@@ -6,14 +6,23 @@
 //! | A | one | confirmed | confirmed |
 //! | B | one | every object | every object |
 //! | C | A and B | A: confirmed; B: confirmed + the most critical uncertain (B tail only) | every object |
+//!
+//! (hypothetical objects: B's gap and Plan-Z rows, C's Plan-Z rows, nothing for A)
 //! | Z | none | — | — |
+//!
+//! A *hypothetical* object ([`ObjectKind::Hypothetical`]: a vehicle that may come out of a
+//! hidden part of a crossing lane, Taş & Stiller 2018) is never confirmed nor uncertain:
+//! A ignores it, B treats it as real (gap and Plan-Z rows), and C considers it for Plan Z
+//! only (the 2018 method: the ego keeps a full brake before the conflict zone possible),
+//! whatever its existence.
 //!
 //! An object is confirmed when `p >= p_confirm`. The most critical uncertain object has the
 //! smallest `lo_i` at the first index `i >= P` where it is present (ties: the smaller id).
 //! Objects present at no free index are ignored by every policy.
 
 use phantasis_model::{
-    Branch, DetectorRates, ObjectPrediction, PlanRequest, PlannerParams, Policy, Weighting, Weights,
+    Branch, DetectorRates, ObjectKind, ObjectPrediction, PlanRequest, PlannerParams, Policy,
+    Weighting, Weights,
 };
 
 use crate::grid::derivatives;
@@ -182,12 +191,17 @@ pub(crate) fn most_critical(
 pub(crate) fn setup(request: &PlanRequest) -> Option<Setup> {
     let params = &request.params;
     let pin = params.pin;
-    let relevant: Vec<usize> = (0..request.objects.len())
+    let present: Vec<usize> = (0..request.objects.len())
         .filter(|&k| (pin + 1..params.n).any(|i| request.objects[k].is_present(i)))
         .collect();
-    let (confirmed, uncertain): (Vec<usize>, Vec<usize>) = relevant
+    let (hypothetical, tracked): (Vec<usize>, Vec<usize>) = present
+        .iter()
+        .partition(|&&k| request.objects[k].kind == ObjectKind::Hypothetical);
+    let (confirmed, uncertain): (Vec<usize>, Vec<usize>) = tracked
         .iter()
         .partition(|&&k| request.objects[k].existence >= params.p_confirm);
+    // Hypothetical objects: real for B, Plan-Z rows only for C, ignored by A.
+    let considered_c: Vec<usize> = tracked.iter().chain(&hypothetical).copied().collect();
     let free = pin + 1;
     let real = |ks: &[usize]| ks.iter().map(|&k| (k, free)).collect::<Vec<_>>();
     let single = |name, real| Setup {
@@ -206,12 +220,12 @@ pub(crate) fn setup(request: &PlanRequest) -> Option<Setup> {
             ..single("A", real(&confirmed))
         },
         Policy::B => Setup {
-            considered: relevant.clone(),
-            ..single("B", real(&relevant))
+            considered: present.clone(),
+            ..single("B", real(&present))
         },
         Policy::C => match most_critical(&request.objects, &uncertain, params) {
             None => Setup {
-                considered: relevant.clone(),
+                considered: considered_c,
                 ..single("A", real(&confirmed))
             },
             Some(critical) => {
@@ -235,7 +249,7 @@ pub(crate) fn setup(request: &PlanRequest) -> Option<Setup> {
                             real: real_b,
                         },
                     ],
-                    considered: relevant,
+                    considered: considered_c,
                     weights: Some(w),
                 }
             }
@@ -244,7 +258,8 @@ pub(crate) fn setup(request: &PlanRequest) -> Option<Setup> {
 }
 
 /// The first considered object (present at `t_P`) already inside the pinned stopping
-/// distance: `s_P + t_react · v_pin + v_pin² / (2 b_safe) > lo_P + stop_P - d0`.
+/// distance: `s_P + t_react · v_pin + v_pin² / (2 b_safe) > lo_P + stop_P - d0`, beyond the
+/// solution check's relative tolerance (1e-6 of the terms' magnitude).
 pub(crate) fn inside_stopping_distance(
     request: &PlanRequest,
     considered: &[usize],
@@ -260,7 +275,10 @@ pub(crate) fn inside_stopping_distance(
         }
         let u = o.speed[pin].max(0.0);
         let bound = lo(o, pin, params) + u * u / (2.0 * params.b_obj) - params.d0;
-        (stop_at > bound).then(|| {
+        // The tolerance of the solution check: a previous plan that kept this state exactly
+        // on its Plan-Z bound (an active cone) must not fail here by round-off.
+        let tol = crate::constraints::CHECK_TOL * (1.0 + stop_at.abs() + bound.abs());
+        (stop_at > bound + tol).then(|| {
             format!(
                 "object {} is inside the pinned stopping distance: stopping point {stop_at:.3} m is beyond its bound {bound:.3} m",
                 o.id
@@ -351,7 +369,42 @@ mod tests {
             std: vec![0.5; n],
             speed: vec![0.0; n],
             present: Some((0..n).map(|i| i >= first).collect()),
+            kind: phantasis_model::ObjectKind::Tracked,
         }
+    }
+
+    #[test]
+    fn hypothetical_objects_are_plan_z_rows_for_c_real_for_b_and_ignored_by_a() {
+        let params = PlannerParams::default();
+        let n = params.n;
+        let mut hypo = object(1000, 1.0, 40.0, 0, n);
+        hypo.kind = ObjectKind::Hypothetical;
+        let objects = vec![object(3, 0.95, 60.0, 0, n), object(4, 0.3, 50.0, 0, n), hypo];
+        let request = |policy| PlanRequest {
+            params: params.clone(),
+            detector: DetectorRates::new(0.9, 0.1),
+            policy,
+            pinned: vec![0.0, 1.0, 2.0],
+            objects: objects.clone(),
+        };
+        let real_of = |s: &Setup, b: usize| s.branches[b].real.iter().map(|r| r.0).collect::<Vec<_>>();
+        let a = setup(&request(Policy::A)).unwrap();
+        assert_eq!((real_of(&a, 0), a.considered.clone()), (vec![0], vec![0]));
+        let b = setup(&request(Policy::B)).unwrap();
+        assert_eq!((real_of(&b, 0), b.considered.clone()), (vec![0, 1, 2], vec![0, 1, 2]));
+        // C: the hypothetical object (existence 1) is neither confirmed nor the critical
+        // uncertain object (which is object 4, not the nearer hypothetical at 40 m).
+        let c = setup(&request(Policy::C)).unwrap();
+        assert_eq!(real_of(&c, 0), vec![0]);
+        assert_eq!(real_of(&c, 1), vec![0, 1]);
+        assert_eq!(c.considered, vec![0, 1, 2]);
+        // With only the hypothetical object, C is one branch with its Plan-Z rows.
+        let mut alone = request(Policy::C);
+        alone.objects = vec![objects[2].clone()];
+        let c = setup(&alone).unwrap();
+        assert_eq!(c.branches.len(), 1);
+        assert!(c.branches[0].real.is_empty());
+        assert_eq!(c.considered, vec![0]);
     }
 
     #[test]

@@ -726,6 +726,7 @@ mod tests {
             std: vec![0.5; n],
             speed: vec![0.0; n],
             present: None,
+            kind: phantasis_model::ObjectKind::Tracked,
         }];
         if with_lead {
             objects.push(ObjectPrediction {
@@ -735,6 +736,7 @@ mod tests {
                 std: vec![0.3; n],
                 speed: vec![10.0; n],
                 present: None,
+                kind: phantasis_model::ObjectKind::Tracked,
             });
         }
         PlanRequest {
@@ -930,6 +932,7 @@ mod tests {
             std: vec![2.0; n],
             speed: vec![0.0; n],
             present: None,
+            kind: phantasis_model::ObjectKind::Tracked,
         };
         let request = PlanRequest {
             params: params.clone(),

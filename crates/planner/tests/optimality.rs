@@ -80,6 +80,7 @@ fn with_every_inequality_inactive_the_optimum_is_the_least_squares_solution() {
         std: vec![1.0; n],
         speed: vec![0.0; n],
         present: None,
+        kind: phantasis_model::ObjectKind::Tracked,
     };
     let result = plan(
         &request(params.clone(), pinned.clone(), vec![far]),
@@ -295,6 +296,7 @@ fn on_a_small_grid_the_optimum_is_the_certified_kkt_point_of_its_active_set() {
         std: vec![0.3; n],
         speed: vec![11.0; n],
         present: None,
+        kind: phantasis_model::ObjectKind::Tracked,
     };
     check_against_kkt(params, vec![0.0, 5.0], vec![lead], &["gap to 4"]);
 }

@@ -148,6 +148,7 @@ fn request(d: &SceneDraw) -> PlanRequest {
                         .map(|i| i >= o.present_from && i < o.present_from + o.present_len)
                         .collect(),
                 ),
+                kind: phantasis_model::ObjectKind::Tracked,
             }
         })
         .collect();

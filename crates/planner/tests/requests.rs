@@ -28,6 +28,7 @@ fn object(
         std: vec![0.5; n],
         speed: vec![speed_mps; n],
         present: None,
+        kind: phantasis_model::ObjectKind::Tracked,
     }
 }
 

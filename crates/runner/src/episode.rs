@@ -2,8 +2,9 @@
 //!
 //! ```text
 //! for every dt (integer µs):
-//!     every sensor cycle:      detect (per-cycle sensor stream), track
-//!     every replanning period: plan k from the object list at t0 = k·P·ts,
+//!     every sensor cycle:      detect (per-cycle sensor stream; occluders hide), track
+//!     every replanning period: plan k from the object list at t0 = k·P·ts
+//!                              (tracks, plus a hypothetical object per hidden crossing lane),
 //!                              active on (t0 + P·ts, t0 + 2P·ts],
 //!                              pinned to plan k-1's points P..2P (rebuilt from the measured
 //!                              state when the ego deviates by more than the tolerance)
@@ -16,12 +17,12 @@
 
 use phantasis_model::time::micros_to_secs;
 use phantasis_model::{
-    EgoState, Micros, ObjectScript, Origin, PhantomSource, PlanRequest, Policy, SensorPose, Track,
-    TruthObject,
+    EgoState, Micros, ObjectScript, Origin, OrientedBox, PhantomSource, PlanRequest, Policy,
+    SensorPose, Track, TruthObject,
 };
 use phantasis_planner::{initial_pins, Workspace};
 use phantasis_scenario::Instance;
-use phantasis_sensor::{predict_objects, Detector, Tracker};
+use phantasis_sensor::{hypothetical_objects, predict_objects, Detector, EgoOnPath, Scene, Tracker};
 use phantasis_sim::{
     boxes_overlap, ego_box, front_bumper, front_s, object_path_state, object_plane_state,
     phantom_plane_state, ConstantSpeedReference, Controller, LongitudinalReference, PlanReference,
@@ -60,7 +61,12 @@ pub fn episode(
     let timing = instance.timing;
     let params = &instance.planner;
     let controller = Controller::new(instance.controller.clone(), vehicle.clone())?;
-    let detector = Detector::new(&instance.sensor)?;
+    let occluders = instance
+        .occluders
+        .iter()
+        .map(|o| occluder_box(o, &path))
+        .collect();
+    let detector = Detector::new(&instance.sensor)?.with_occluders(occluders)?;
     let mut tracker = Tracker::new(&instance.tracker, &instance.sensor)?;
     let dt_s = micros_to_secs(timing.dt_us);
 
@@ -98,7 +104,7 @@ pub fn episode(
             let truths = truths(instance, t_s, &path);
             let cycle = (t_us / timing.sensor_cycle_us) as u64;
             let detections = detector.observe(pose, &truths, &mut rng(seed, Stream::Sensor, cycle));
-            tracker.update(t_us, &detections, &|x, y| detector.in_view(pose, x, y))?;
+            tracker.update(t_us, &detections, &|x, y| detector.sees(pose, x, y))?;
             sensor_records.push(SensorRecord {
                 t_us,
                 pose,
@@ -121,6 +127,7 @@ pub fn episode(
                 previous: last_plan.as_deref(),
                 path: &path,
                 assumed: *tracker.assumed_rates(),
+                detector: &detector,
                 workspace,
             })?;
             let s = record.result.branches[0].s.clone();
@@ -184,7 +191,25 @@ pub fn episode(
         sensor: sensor_records,
         plans,
         collision,
+        crossing_end_s: instance
+            .crossings
+            .iter()
+            .map(|c| c.zone_end_m())
+            .reduce(f64::max),
+        ego_length_m: vehicle.length_m,
     })
+}
+
+/// An occluder's box in the plane: centred at its path point, along the path's heading there.
+fn occluder_box(o: &phantasis_model::Occluder, path: &ReferencePath) -> OrientedBox {
+    let (x, y) = path.point_offset(o.s_m, o.d_m);
+    OrientedBox {
+        x,
+        y,
+        yaw: path.heading(o.s_m),
+        length: o.length_m,
+        width: o.width_m,
+    }
 }
 
 /// The ego at t = 0: rear axle at the path's start (so the front bumper is at arc length
@@ -290,6 +315,7 @@ struct ReplanInput<'a> {
     previous: Option<&'a [f64]>,
     path: &'a ReferencePath,
     assumed: phantasis_model::DetectorRates,
+    detector: &'a Detector,
     workspace: &'a mut Workspace,
 }
 
@@ -314,7 +340,7 @@ fn replan(input: ReplanInput<'_>) -> Result<PlanRecord, RunError> {
             carried.is_some(),
         ),
     };
-    let objects = predict_objects(
+    let mut objects = predict_objects(
         input.tracks,
         input.path,
         input.ego_s,
@@ -322,6 +348,29 @@ fn replan(input: ReplanInput<'_>) -> Result<PlanRecord, RunError> {
         params,
         input.instance.tracker.speed_std_mps,
     );
+    // Hidden crossing lanes: hypothetical objects (the planner's policy decides their rows).
+    let pose = sensor_pose(input.ego, &input.instance.vehicle);
+    let visible = |x: f64, y: f64| input.detector.sees(pose, x, y);
+    objects.extend(hypothetical_objects(&Scene {
+        lanes: &input.instance.crossings,
+        path: input.path,
+        visible: &visible,
+        range_m: input.instance.sensor.range_m,
+        tracks: input.tracks,
+        ego: EgoOnPath {
+            front_s_m: input.ego_s,
+            speed_mps: input.ego.v,
+            length_m: input.instance.vehicle.length_m,
+            lane_width_m: input.instance.lane_width_m,
+            stop_s_m: EgoOnPath::stopping_point(
+                pinned[p],
+                (pinned[p] - pinned[p - 1]) / params.ts,
+                params,
+            ),
+        },
+        params,
+        settings: &input.instance.occlusion,
+    }));
     let request = PlanRequest {
         params: params.clone(),
         detector: input.assumed,

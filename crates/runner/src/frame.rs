@@ -98,4 +98,9 @@ pub struct Episode {
     pub plans: Vec<PlanRecord>,
     /// The first collision, which ends the episode.
     pub collision: Option<Collision>,
+    /// The far edge of the scenario's last conflict zone on the ego path (arc length), m;
+    /// `None` when no lane crosses the ego path.
+    pub crossing_end_s: Option<f64>,
+    /// The ego's body length, m.
+    pub ego_length_m: f64,
 }

@@ -50,6 +50,9 @@ pub struct Metrics {
     pub solve_us_max: u64,
     /// Ground truth of the run's suspect object.
     pub suspect_real: bool,
+    /// Time at which the ego's rear passed the far edge of the last conflict zone, s
+    /// (`inf` if it never did; `None` in a scenario without crossing lanes).
+    pub time_to_cross: Option<f64>,
 }
 
 /// Computes every metric from an episode's records.
@@ -81,7 +84,19 @@ pub fn compute(episode: &Episode) -> Metrics {
         solve_us_p50: p50,
         solve_us_max: max,
         suspect_real: episode.suspect_real,
+        time_to_cross: episode
+            .crossing_end_s
+            .map(|end| time_to_cross(frames, end, episode.ego_length_m)),
     }
+}
+
+/// First time the ego's rear, `ego_front_s - ego_length_m`, is at or beyond `end_s` (m), s;
+/// `inf` if never.
+pub fn time_to_cross(frames: &[Frame], end_s: f64, ego_length_m: f64) -> f64 {
+    frames
+        .iter()
+        .find(|f| f.ego_front_s - ego_length_m >= end_s)
+        .map_or(f64::INFINITY, |f| f.t_us as f64 * 1e-6)
 }
 
 /// Largest deceleration (positive), m/s², from the actual acceleration of each frame.

@@ -35,6 +35,7 @@
 //! | `comfort_ok` | `true` / `false`: all nuPlan comfort bounds held |
 //! | `time_lost` | time lost against an unobstructed ego at `v_ref`, s |
 //! | `plan_z_count` | replans that fell back to plan Z |
+//! | `time_to_cross` | time the ego's rear passed the far edge of the last conflict zone, s (`inf` if never; empty in a scenario without crossing lanes) |
 //! | `error` | the error or panic message of a failed run (empty when `ok`) |
 //!
 //! The metric columns are empty in a failed row.
@@ -55,7 +56,7 @@
 //!           "rates": { "collision" | "harsh_brake" | "comfort_ok":
 //!                      { "count", "n", "rate", "ci": { "lo", "hi" } } },
 //!           "means": { "impact_speed" | "min_gap" | "min_ttc" | "max_decel" | "max_jerk" |
-//!                      "rms_jerk" | "time_lost" | "plan_z_count":
+//!                      "rms_jerk" | "time_lost" | "plan_z_count" | "time_to_cross":
 //!                      { "n", "mean", "ci": { "lo", "hi" } } } } ],
 //!       "paired": [ { "plan", "baseline", "suspect_real", "pairs",
 //!           "rates": { "collision" | "harsh_brake" | "comfort_ok":
@@ -201,6 +202,8 @@ pub struct Means {
     pub time_lost: Mean,
     /// Plan-Z fallbacks per run.
     pub plan_z_count: Mean,
+    /// Time to cross, s (runs that crossed only; `n` 0 without crossing lanes).
+    pub time_to_cross: Mean,
 }
 
 type Getter = fn(&Metrics) -> f64;
@@ -216,6 +219,7 @@ impl Means {
             rms_jerk: estimate(|m| m.rms_jerk),
             time_lost: estimate(|m| m.time_lost),
             plan_z_count: estimate(|m| f64::from(m.plan_z_count)),
+            time_to_cross: estimate(|m| m.time_to_cross.unwrap_or(f64::NAN)),
         }
     }
 }
@@ -338,7 +342,7 @@ pub fn fmt_f64(x: f64) -> String {
 }
 
 /// Column names of `runs.csv`, in order.
-pub const RUNS_COLUMNS: [&str; 18] = [
+pub const RUNS_COLUMNS: [&str; 19] = [
     "scenario",
     "plan",
     "run",
@@ -356,6 +360,7 @@ pub const RUNS_COLUMNS: [&str; 18] = [
     "comfort_ok",
     "time_lost",
     "plan_z_count",
+    "time_to_cross",
     "error",
 ];
 
@@ -393,12 +398,13 @@ pub fn runs_record(row: &RunRow) -> Vec<String> {
                 m.comfort_ok.to_string(),
                 fmt_f64(m.time_lost),
                 m.plan_z_count.to_string(),
+                m.time_to_cross.map_or(String::new(), fmt_f64),
                 String::new(),
             ]);
         }
         Outcome::Failed(message) => {
             record.push("failed".to_string());
-            record.extend(std::iter::repeat_n(String::new(), 11));
+            record.extend(std::iter::repeat_n(String::new(), 12));
             record.push(message.replace(['\n', '\r'], " "));
         }
     }
@@ -568,9 +574,10 @@ pub fn markdown(batch: &Batch, summary: &Summary) -> String {
                 md,
                 "| plan | runs | collision | harsh brake | comfort ok | max decel m/s² | \
                  time lost s | impact speed m/s | max jerk m/s³ | rms jerk m/s³ | \
-                 min gap m (finite/runs) | min TTC s (finite/runs) | plan Z per run |"
+                 min gap m (finite/runs) | min TTC s (finite/runs) | plan Z per run | \
+                 time to cross s (crossed/runs) |"
             );
-            let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+            let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
             for g in s.groups.iter().filter(|g| g.suspect_real == real) {
                 let failed = if g.failed > 0 {
                     format!(" (+{} failed)", g.failed)
@@ -579,7 +586,7 @@ pub fn markdown(batch: &Batch, summary: &Summary) -> String {
                 };
                 let _ = writeln!(
                     md,
-                    "| {} | {}{failed} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                    "| {} | {}{failed} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                     g.plan,
                     g.runs,
                     pct(&g.rates.collision),
@@ -593,6 +600,7 @@ pub fn markdown(batch: &Batch, summary: &Summary) -> String {
                     finite_mean(&g.means.min_gap, g.runs),
                     finite_mean(&g.means.min_ttc, g.runs),
                     mean(&g.means.plan_z_count),
+                    finite_mean(&g.means.time_to_cross, g.runs),
                 );
             }
             let paired: Vec<&Paired> = s.paired.iter().filter(|p| p.suspect_real == real).collect();

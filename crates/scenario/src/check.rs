@@ -365,6 +365,16 @@ fn check_ids(file: &FileSpec, report: &mut Report<'_>) {
             seen.insert(id, path);
         }
     }
+    let mut lanes: BTreeMap<u32, String> = BTreeMap::new();
+    for (i, lane) in file.crossings.iter().enumerate() {
+        let path = format!("crossings[{i}].id");
+        if let Some(first) = lanes.get(&lane.id) {
+            let message = format!("= {} is already used by {first}", lane.id);
+            report.field(&[], &path, message);
+        } else {
+            lanes.insert(lane.id, path);
+        }
+    }
 }
 
 #[cfg(test)]

@@ -229,6 +229,25 @@ impl Walker<'_> {
                 );
                 self.real(format!("{at}.lateral.to_d_m"), to_d_m, Range::ANY);
             }
+            LateralMotion::Cross {
+                at_s,
+                speed_mps,
+                stop_d_m,
+                decel_mps2,
+            } => {
+                self.real(format!("{at}.lateral.at_s"), at_s, Range::NON_NEGATIVE);
+                self.real(
+                    format!("{at}.lateral.speed_mps"),
+                    speed_mps,
+                    Range::POSITIVE,
+                );
+                self.real(format!("{at}.lateral.stop_d_m"), stop_d_m, Range::ANY);
+                self.real(
+                    format!("{at}.lateral.decel_mps2"),
+                    decel_mps2,
+                    Range::NON_NEGATIVE,
+                );
+            }
         }
     }
 }
@@ -456,6 +475,29 @@ pub(crate) fn for_each_number(file: &mut FileSpec, visit: &mut dyn FnMut(Number<
         w.real(format!("{at}.start_s"), &mut g.start_s, non_neg);
         w.real(format!("{at}.duration_s"), &mut g.duration_s, pos);
     }
+
+    for (i, o) in file.occluders.iter_mut().enumerate() {
+        let at = format!("occluders[{i}]");
+        w.real(format!("{at}.s_m"), &mut o.s_m, any);
+        w.real(format!("{at}.d_m"), &mut o.d_m, any);
+        w.real(format!("{at}.length_m"), &mut o.length_m, pos);
+        w.real(format!("{at}.width_m"), &mut o.width_m, pos);
+    }
+
+    for (i, c) in file.crossings.iter_mut().enumerate() {
+        let at = format!("crossings[{i}]");
+        w.id(format!("{at}.id"), &mut c.id);
+        w.real(format!("{at}.s_m"), &mut c.s_m, any);
+        w.real(format!("{at}.width_m"), &mut c.width_m, pos);
+        w.real(format!("{at}.speed_limit_mps"), &mut c.speed_limit_mps, pos);
+    }
+
+    let o = &mut file.occlusion;
+    w.real("occlusion.b_comfort_mps2", &mut o.b_comfort_mps2, pos);
+    w.real("occlusion.a_clear_mps2", &mut o.a_clear_mps2, pos);
+    w.real("occlusion.detect_latency_s", &mut o.detect_latency_s, non_neg);
+    w.real("occlusion.lane_step_m", &mut o.lane_step_m, pos);
+    w.real("occlusion.length_m", &mut o.length_m, pos);
 
     let q = &mut file.suspect;
     w.id("suspect.id".into(), &mut q.id);

@@ -48,9 +48,12 @@
 //! | `[sensor]` | `cycle_s` [0.1], `range_m` [80], `half_angle_deg` [60], `tp` [0.9], `fp` [0.6], `tn`, `fn` (optional; must equal `1 - fp`, `1 - tp`), `clutter_mean` [0], `pos_noise_m` [0.3], `vel_noise_mps` [0.5] |
 //! | `[tracker]` | `p_survive` [0.99], `birth_prior` [0.5], `p_delete` [0.02], `gate_chi2` [9.21], `accel_noise_mps2` [1], `speed_std_mps` [0.5]; `[tracker.assumed_rates]` `tp`, `fp`, `tn`, `fn` (the rates the existence filter assumes; default: the sensor's) |
 //! | `[planner]` | `planner.md`'s `params`: `ts`, `n`, `pin`, `v_max`, `a_min`, `a_max`, `w_v`, `w_a`, `w_j`, `d0`, `time_gap`, `t_react`, `b_safe`, `b_obj`, `truncation_k`, `p_confirm`, `weighting`, `risk_weight`, `d_comfort`, `trust_region`, `risk_iterations`, `j_z`, `reinit_tolerance`; `v_ref` comes from `ego.desired_speed_mps` (written here it must agree) |
-//! | `[[objects]]` | real objects: `id`, `s_m`, `d_m`, `length_m`, `width_m`, `speed` = `{ kind = "stopped" }` / `{ kind = "constant", speed_mps }` / `{ kind = "brake", speed_mps, at_s, decel_mps2 }` (a negative speed is oncoming; `at_s` is absolute time), `lateral` = `{ kind = "keep" }` / `{ kind = "change", at_s, duration_s, to_d_m }`, `appear_s` [0] |
+//! | `[[objects]]` | real objects: `id`, `s_m`, `d_m`, `length_m`, `width_m`, `speed` = `{ kind = "stopped" }` / `{ kind = "constant", speed_mps }` / `{ kind = "brake", speed_mps, at_s, decel_mps2 }` (a negative speed is oncoming; `at_s` is absolute time), `lateral` = `{ kind = "keep" }` / `{ kind = "change", at_s, duration_s, to_d_m }` / `{ kind = "cross", at_s, speed_mps, stop_d_m, decel_mps2 }` (a vehicle on a crossing lane driving toward and across the path; it yields at `stop_d_m` when `decel_mps2 > 0`, drives on when it is 0), `appear_s` [0] |
 //! | `[[phantoms]]` | phantom sources: `id`, `s_m`, `d_m`, `length_m`, `width_m`, `speed_mps`, `start_s`, `duration_s` |
 //! | `[suspect]` | the uncertain object: `id`, `p_real`, `ghost_duration_s`, and the fields of an object (`s_m`, `d_m`, `length_m`, `width_m`, `speed`, `lateral`, `appear_s`) |
+//! | `[[occluders]]` | boxes that block the sensor's line of sight (buildings, hedges), aligned with the path: `s_m`, `d_m` (centre), `length_m`, `width_m` |
+//! | `[[crossings]]` | lanes that cross the ego path at right angles: `id`, `s_m` (the lane's centre line on the ego path), `width_m` (the conflict zone is `s_m ± width_m/2`), `from` = `"left"` / `"right"` (where its traffic comes from), `speed_limit_mps` |
+//! | `[occlusion]` | hypothetical objects on hidden crossing lanes: `b_comfort_mps2` [3], `a_clear_mps2` [1], `detect_latency_s` [0.5], `lane_step_m` [0.5], `length_m` [4.5] (see `phantasis_sensor::hypothetical`) |
 //! | `[random]` | `"<field path>" = <distribution>` |
 //!
 //! Positions are in the ego path's coordinates: arc length `s_m` of the object's centre
@@ -98,8 +101,8 @@ use std::path::Path;
 
 use phantasis_model::time::{secs_to_micros, Micros};
 use phantasis_model::{
-    ControllerParams, ObjectScript, PathSpec, PhantomSource, PlannerParams, SensorSettings,
-    TrackerSettings, VehicleParams,
+    ControllerParams, CrossingLane, ObjectScript, Occluder, OcclusionSettings, PathSpec,
+    PhantomSource, PlannerParams, SensorSettings, TrackerSettings, VehicleParams,
 };
 use rand::Rng;
 use serde::Serialize;
@@ -175,6 +178,12 @@ pub struct Instance {
     pub suspect: SuspectInfo,
     /// The time grid.
     pub timing: Timing,
+    /// Boxes that block the sensor's line of sight (`[[occluders]]`).
+    pub occluders: Vec<Occluder>,
+    /// Lanes that cross the ego path (`[[crossings]]`).
+    pub crossings: Vec<CrossingLane>,
+    /// Settings of hypothetical objects on hidden crossing lanes (`[occlusion]`).
+    pub occlusion: OcclusionSettings,
     /// The `[random]` draws of this instance, `(field path, value)` sorted by path; empty for
     /// the nominal instance.
     pub drawn: Vec<(String, f64)>,
@@ -352,6 +361,9 @@ fn build(file: &FileSpec, real: bool, drawn: Vec<(String, f64)>) -> Instance {
             replan_us: ts_us * file.planner.pin as Micros,
             duration_us: secs_to_micros(file.episode.duration_s),
         },
+        occluders: file.occluders.clone(),
+        crossings: file.crossings.clone(),
+        occlusion: file.occlusion.clone(),
         drawn,
     }
 }

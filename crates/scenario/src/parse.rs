@@ -21,7 +21,7 @@ use crate::random::Distribution;
 use crate::spec::FileSpec;
 
 /// The top-level keys of a scenario file.
-pub(crate) const TABLES: [&str; 13] = [
+pub(crate) const TABLES: [&str; 16] = [
     "name",
     "description",
     "episode",
@@ -34,6 +34,9 @@ pub(crate) const TABLES: [&str; 13] = [
     "objects",
     "phantoms",
     "suspect",
+    "occluders",
+    "crossings",
+    "occlusion",
     "random",
 ];
 
@@ -251,6 +254,9 @@ pub(crate) fn read_tables(doc: &ImDocument<String>, report: &mut Report<'_>) -> 
     table!(planner);
     table!(objects);
     table!(phantoms);
+    table!(occluders);
+    table!(crossings);
+    table!(occlusion);
     let why = "every scenario names its one uncertain object in [suspect]";
     if let Some(s) = required(pick(doc, "suspect", report), "suspect", why, report) {
         file.suspect = s;

@@ -6,8 +6,8 @@
 //! (`sensor.tp` rather than `sensor.rates.tp`) or adds fields (`suspect.p_real`).
 
 use phantasis_model::{
-    DetectorRates, LateralMotion, ObjectScript, PathSpec, PhantomSource, SensorSettings,
-    SpeedProfile,
+    CrossingLane, DetectorRates, LateralMotion, ObjectScript, Occluder, OcclusionSettings,
+    PathSpec, PhantomSource, SensorSettings, SpeedProfile,
 };
 use serde::Deserialize;
 
@@ -243,6 +243,12 @@ pub struct FileSpec {
     pub phantoms: Vec<PhantomSource>,
     /// `[suspect]`.
     pub suspect: SuspectSpec,
+    /// `[[occluders]]`.
+    pub occluders: Vec<Occluder>,
+    /// `[[crossings]]`.
+    pub crossings: Vec<CrossingLane>,
+    /// `[occlusion]`.
+    pub occlusion: OcclusionSettings,
     /// Whether the file writes `planner.v_ref` (it must then equal the desired speed).
     pub v_ref_given: bool,
 }
@@ -275,6 +281,9 @@ impl FileSpec {
                 lateral: LateralMotion::Keep,
                 appear_s: 0.0,
             },
+            occluders: Vec::new(),
+            crossings: Vec::new(),
+            occlusion: OcclusionSettings::default(),
             v_ref_given: false,
         }
     }

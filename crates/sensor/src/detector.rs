@@ -1,6 +1,8 @@
 //! The phantom-injecting detector of `world.md`.
 //!
-//! Each sensor cycle, inside the field of view (a circular sector of radius `range_m` and
+//! Each sensor cycle, for what is not hidden behind an occluder (a truth counts as seen
+//! when its centre is in view and one of its nine test points has a clear line of sight,
+//! see [`visibility`](crate::visibility)) and inside the field of view (a circular sector of radius `range_m` and
 //! half opening angle `half_angle_deg` around the sensor's heading):
 //!
 //! - a `Real` truth is reported with probability `tp` and missed with `fn = 1 - tp`;
@@ -31,11 +33,14 @@
 //! when a different ego motion changes what is in view: plans compared on the same seed see
 //! the same detector draws (common random numbers).
 
-use phantasis_model::{Detection, Origin, SensorPose, SensorSettings, TruthObject};
+use phantasis_model::{
+    Detection, Origin, OrientedBox, SensorPose, SensorSettings, TruthObject,
+};
 use rand::Rng;
 use rand_distr::{Distribution, Poisson, StandardNormal};
 
 use crate::error::{check_positive, check_range, SensorError};
+use crate::visibility::{line_of_sight, test_points};
 
 /// Length of a clutter detection's reported box, m.
 pub const CLUTTER_LENGTH_M: f64 = 1.0;
@@ -51,6 +56,7 @@ pub struct Detector {
     settings: SensorSettings,
     half_angle_rad: f64,
     clutter: Option<Poisson<f64>>,
+    occluders: Vec<OrientedBox>,
 }
 
 impl Detector {
@@ -115,7 +121,55 @@ impl Detector {
             settings: settings.clone(),
             half_angle_rad: settings.half_angle_deg.to_radians(),
             clutter,
+            occluders: Vec::new(),
         })
+    }
+
+    /// The detector with boxes that block its line of sight (buildings, hedges; see
+    /// [`visibility`](crate::visibility)). Rejects a box with a non-finite number or a size
+    /// that is not positive.
+    pub fn with_occluders(mut self, occluders: Vec<OrientedBox>) -> Result<Detector, SensorError> {
+        for o in &occluders {
+            for (field, value) in [("occluder.x", o.x), ("occluder.y", o.y), ("occluder.yaw", o.yaw)] {
+                check_range(field, value, f64::MIN, f64::MAX, "is not finite")?;
+            }
+            check_positive("occluder.length", o.length)?;
+            check_positive("occluder.width", o.width)?;
+        }
+        self.occluders = occluders;
+        Ok(self)
+    }
+
+    /// The boxes that block the line of sight.
+    pub fn occluders(&self) -> &[OrientedBox] {
+        &self.occluders
+    }
+
+    /// Whether the point (x, y), m, is visible to a sensor at `pose`: in view and with a
+    /// clear line of sight past every occluder (boundaries do not block).
+    pub fn sees(&self, pose: SensorPose, x: f64, y: f64) -> bool {
+        self.in_view(pose, x, y) && line_of_sight(pose, x, y, &self.occluders)
+    }
+
+    /// Whether a truth may be reported: its centre in view, and one of its nine test points
+    /// (centre, corners, edge midpoints) with a clear line of sight.
+    pub fn detectable(&self, pose: SensorPose, truth: &TruthObject) -> bool {
+        if !self.in_view(pose, truth.x, truth.y) {
+            return false;
+        }
+        if self.occluders.is_empty() {
+            return true;
+        }
+        let bbox = OrientedBox {
+            x: truth.x,
+            y: truth.y,
+            yaw: truth.heading,
+            length: truth.length,
+            width: truth.width,
+        };
+        test_points(&bbox)
+            .iter()
+            .any(|&(x, y)| line_of_sight(pose, x, y, &self.occluders))
     }
 
     /// The validated settings.
@@ -162,7 +216,7 @@ impl Detector {
                 Origin::Real(_) => s.rates.tp,
                 Origin::Phantom(_) | Origin::Clutter => s.rates.fp,
             };
-            if u < rate && self.in_view(pose, truth.x, truth.y) {
+            if u < rate && self.detectable(pose, truth) {
                 out.push(Detection {
                     x: truth.x + s.pos_noise_m * noise[0],
                     y: truth.y + s.pos_noise_m * noise[1],
@@ -206,6 +260,7 @@ impl Detector {
 mod tests {
     use super::*;
     use phantasis_model::DetectorRates;
+    use rand::SeedableRng;
 
     #[test]
     fn inconsistent_or_out_of_range_settings_are_rejected() {
@@ -243,6 +298,59 @@ mod tests {
             ..SensorSettings::default()
         };
         assert_eq!(field_of(short), "sensor.range_m");
+    }
+
+    #[test]
+    fn objects_behind_an_occluder_are_never_reported() {
+        let settings = SensorSettings {
+            rates: DetectorRates::new(1.0, 1.0),
+            ..SensorSettings::default()
+        };
+        // A wall x in [10, 12], y in [-5, 5] in front of a sensor at the origin; a ray to
+        // (x, y) crosses x = 10 at y·10/x, blocked when that is below 5.
+        let wall = OrientedBox {
+            x: 11.0,
+            y: 0.0,
+            yaw: 0.0,
+            length: 2.0,
+            width: 10.0,
+        };
+        let d = Detector::new(&settings)
+            .unwrap()
+            .with_occluders(vec![wall])
+            .unwrap();
+        let pose = SensorPose::default();
+        let truth = |origin, y: f64, width: f64| TruthObject {
+            origin,
+            x: 20.0,
+            y,
+            vx: 0.0,
+            vy: 0.0,
+            length: 2.0,
+            width,
+            heading: 0.0,
+        };
+        // Real 1 at (20, 0) and phantom 2 at (20, 2): every test point is behind the wall.
+        // Real 3 at (20, 9), 2 m × 2 m: its centre's ray crosses x = 10 at 4.5 (hidden), its
+        // corner (19, 10) at 5.26 (clear), so it is seen.
+        let truths = [
+            truth(Origin::Real(1), 0.0, 2.0),
+            truth(Origin::Phantom(2), 2.0, 2.0),
+            truth(Origin::Real(3), 9.0, 2.0),
+        ];
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        let seen: Vec<Origin> = d
+            .observe(pose, &truths, &mut rng)
+            .iter()
+            .map(|det| det.origin)
+            .collect();
+        assert_eq!(seen, vec![Origin::Real(3)]);
+        // Centred at (20, 7.5) (its ray crosses x = 10 at 3.75): 5 m wide it is seen by its
+        // corner (19, 10); 1 m wide its best point (19, 8) crosses at 4.21, hidden.
+        assert!(!d.sees(pose, 20.0, 7.5));
+        assert!(d.sees(pose, 19.0, 10.0));
+        assert!(d.detectable(pose, &truth(Origin::Real(4), 7.5, 5.0)));
+        assert!(!d.detectable(pose, &truth(Origin::Real(4), 7.5, 1.0)));
     }
 
     #[test]

@@ -46,13 +46,16 @@
 pub mod detector;
 pub mod error;
 pub mod existence;
+pub mod hypothetical;
 pub mod kalman;
 pub mod predict;
 pub mod tracker;
+pub mod visibility;
 
 pub use detector::Detector;
 pub use error::SensorError;
 pub use existence::ExistenceModel;
+pub use hypothetical::{hypothetical_objects, lane_state, EgoOnPath, LaneState, Scene};
 pub use phantasis_model::{Detection, Origin, SensorPose, Track, TruthObject};
 pub use predict::predict_objects;
 pub use tracker::Tracker;

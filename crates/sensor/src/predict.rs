@@ -107,5 +107,6 @@ fn predict_one(
         std: times.map(|t| std_s.hypot(t * std_u)).collect(),
         speed: vec![u; params.n],
         present: Some(present),
+        kind: phantasis_model::ObjectKind::Tracked,
     })
 }

@@ -12,7 +12,13 @@
 //!      = u₀ (t < at),  sgn(u₀)·max(0, |u₀| - b (t - at))  (t >= at)      Brake
 //! d(t) = d_m + (d₁ - d_m) · (1 - cos(π r))/2,  r = clamp((t - at)/T, 0, 1)   Change
 //! ḋ(t) = (d₁ - d_m) · π/(2T) · sin(π r)
+//! d(t) = d_m - sgn(d_m) · x(t - at)                                      Cross
+//! x(τ) = u τ                      (τ <= τ_b, or always when b = 0)
+//!      = u τ_b + u r - b r²/2,  r = min(τ - τ_b, u/b)   (τ > τ_b),  τ_b = max(0, (D - u²/2b)/u)
 //! ```
+//!
+//! (`Cross`: a vehicle on a crossing lane driving toward and across the path at `u`; when it
+//! yields, `b > 0`, it brakes so as to stand after `D = |stop_d_m - d_m|`.)
 //!
 //! all integrated in closed form (a braking object travels `u₀²/(2b)` after `at` and then
 //! stands). A negative constant speed is an oncoming object.
@@ -29,7 +35,7 @@
 
 use phantasis_model::{LateralMotion, ObjectScript, OrientedBox, PhantomSource, SpeedProfile};
 
-use crate::error::{finite, positive, SimError};
+use crate::error::{finite, non_negative, positive, SimError};
 use crate::path::ReferencePath;
 
 /// Below this plane speed an object's box keeps the path heading, m/s.
@@ -92,6 +98,18 @@ pub fn validate_object_script(script: &ObjectScript) -> Result<(), SimError> {
         finite(&f("lateral.at_s"), at_s)?;
         positive(&f("lateral.duration_s"), duration_s)?;
         finite(&f("lateral.to_d_m"), to_d_m)?;
+    }
+    if let LateralMotion::Cross {
+        at_s,
+        speed_mps,
+        stop_d_m,
+        decel_mps2,
+    } = script.lateral
+    {
+        finite(&f("lateral.at_s"), at_s)?;
+        positive(&f("lateral.speed_mps"), speed_mps)?;
+        finite(&f("lateral.stop_d_m"), stop_d_m)?;
+        non_negative(&f("lateral.decel_mps2"), decel_mps2)?;
     }
     Ok(())
 }
@@ -169,7 +187,34 @@ fn lateral(motion: &LateralMotion, d0: f64, t: f64) -> (f64, f64) {
             };
             (d, rate)
         }
+        LateralMotion::Cross {
+            at_s,
+            speed_mps,
+            stop_d_m,
+            decel_mps2,
+        } => {
+            let toward = -d0.signum();
+            let toward = if toward == 0.0 { -1.0 } else { toward };
+            let tau = (t - at_s).max(0.0);
+            let (x, rate) = cross_travel(speed_mps, (stop_d_m - d0).abs(), decel_mps2, tau);
+            (d0 + toward * x, toward * rate)
+        }
     }
+}
+
+/// Distance travelled and speed after `tau` s of a crossing drive at `u` m/s that, when
+/// `b > 0`, brakes at `b` so as to stand after `stop` m (at once when `stop < u²/(2b)`,
+/// standing after `u²/(2b)` then): (m, m/s).
+fn cross_travel(u: f64, stop: f64, b: f64, tau: f64) -> (f64, f64) {
+    if b <= 0.0 {
+        return (u * tau, u);
+    }
+    let cruise = ((stop - u * u / (2.0 * b)) / u).max(0.0);
+    if tau <= cruise {
+        return (u * tau, u);
+    }
+    let r = (tau - cruise).min(u / b);
+    (u * cruise + u * r - 0.5 * b * r * r, u - b * r)
 }
 
 /// A real object's path state at time `t_s`, or `None` before it appears.
@@ -281,6 +326,31 @@ mod tests {
 
     fn close(a: f64, b: f64) -> bool {
         (a - b).abs() < 1e-9
+    }
+
+    /// From d = 30 m at 10 m/s from t = 1 s; yielding at 2.5 m/s² to stand at d = 5 m: it
+    /// cruises 25 - 20 = 5 m (0.5 s), then brakes 4 s over 20 m.
+    #[test]
+    fn crossing_vehicle_yields_at_its_stop_line_or_drives_on() {
+        let cross = |decel_mps2| LateralMotion::Cross {
+            at_s: 1.0,
+            speed_mps: 10.0,
+            stop_d_m: 5.0,
+            decel_mps2,
+        };
+        let mut o = car(SpeedProfile::Stopped, cross(2.5));
+        o.d_m = 30.0;
+        let at = |o: &ObjectScript, t: f64| object_path_state(o, t).unwrap();
+        assert!(close(at(&o, 0.5).d_m, 30.0) && close(at(&o, 0.5).speed_lateral_mps, 0.0));
+        assert!(close(at(&o, 1.5).d_m, 25.0) && close(at(&o, 1.5).speed_lateral_mps, -10.0));
+        // 2 s into braking: 20 - 5 = 15 m more, speed 5 m/s.
+        assert!(close(at(&o, 3.5).d_m, 10.0) && close(at(&o, 3.5).speed_lateral_mps, -5.0));
+        assert!(close(at(&o, 9.0).d_m, 5.0) && close(at(&o, 9.0).speed_lateral_mps, 0.0));
+        // Not yielding, from the right: crosses at 10 m/s.
+        let mut o = car(SpeedProfile::Stopped, cross(0.0));
+        o.d_m = -30.0;
+        assert!(close(at(&o, 5.0).d_m, 10.0) && close(at(&o, 5.0).speed_lateral_mps, 10.0));
+        assert!(validate_object_script(&car(SpeedProfile::Stopped, cross(-1.0))).is_err());
     }
 
     /// 10 m/s, braking at 4 m/s² from t = 2 s: stops at t = 4.5 s after 20 + 12.5 m.
