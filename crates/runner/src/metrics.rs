@@ -292,6 +292,19 @@ mod tests {
     }
 
     #[test]
+    fn time_to_cross_is_when_the_rear_passes_the_far_edge() {
+        // Zone end 63.5 m, ego 4.5 m long: the rear passes once the front is at 68 m.
+        let f = vec![
+            frame(0, 60.0, 5.0, 0.0, vec![]),
+            frame(1_000_000, 67.9, 5.0, 0.0, vec![]),
+            frame(1_100_000, 68.0, 5.0, 0.0, vec![]),
+            frame(1_200_000, 69.0, 5.0, 0.0, vec![]),
+        ];
+        assert!((time_to_cross(&f, 63.5, 4.5) - 1.1).abs() < 1e-12);
+        assert!(time_to_cross(&f[..2], 63.5, 4.5).is_infinite());
+    }
+
+    #[test]
     fn comfort_bounds_are_nuplans() {
         let ok = vec![
             frame(0, 0.0, 5.0, -4.0, vec![]),

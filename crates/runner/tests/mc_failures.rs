@@ -60,6 +60,7 @@ fn stand_in(plan: Policy, run_index: u64) -> Metrics {
         solve_us_p50: 1,
         solve_us_max: 2,
         suspect_real: run_index >= RUNS / 2,
+        time_to_cross: None,
     }
 }
 

@@ -162,6 +162,7 @@ fn metrics(real: bool, collision: bool, harsh: bool) -> Metrics {
         solve_us_p50: 0,
         solve_us_max: 0,
         suspect_real: real,
+        time_to_cross: None,
     }
 }
 

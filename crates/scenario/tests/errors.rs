@@ -401,3 +401,25 @@ fn a_random_key_given_twice() {
         )]
     );
 }
+
+#[test]
+fn occluder_and_crossing_lane_numbers_are_checked_with_their_position() {
+    let text = format!(
+        "{BASE}\n[[occluders]]\ns_m = 40.0\nd_m = 8.0\nlength_m = -2.0\nwidth_m = 5.0\n\n\
+         [[crossings]]\nid = 1\ns_m = 60.0\nwidth_m = 3.5\nfrom = \"up\"\nspeed_limit_mps = 13.9\n"
+    );
+    let length = line_of(&text, "length_m = -2.0");
+    let from = line_of(&text, "from = \"up\"");
+    let got = problems(&text);
+    assert_eq!(got.len(), 2, "{got:?}");
+    assert!(
+        got.iter()
+            .any(|p| p.starts_with(&format!("x.toml:{length}:1: occluders[0].length_m = -2 is outside"))),
+        "{got:?}"
+    );
+    assert!(
+        got.iter().any(|p| p.starts_with(&format!("x.toml:{from}:"))
+            && p.contains("crossings[0].from = \"up\" is unknown")),
+        "{got:?}"
+    );
+}

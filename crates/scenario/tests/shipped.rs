@@ -7,13 +7,19 @@ use phantasis_scenario::{Distribution, Scenario};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-const NAMES: [&str; 5] = [
+const NAMES: [&str; 6] = [
     "phantom_ahead",
     "cut_in",
     "crosswalk",
     "lead_vehicle_clutter",
     "free_road",
+    "occluded_intersection",
 ];
+
+/// The scenarios about occlusion rather than phantoms: the ego may wait at a hidden
+/// intersection (a longer episode), and a car that comes into view is confirmed within two
+/// cycles (tp 0.9, fp 0.2, prior 0.5), so that the release rule can act on it.
+const OCCLUSION: [&str; 1] = ["occluded_intersection"];
 
 fn dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios")
@@ -61,7 +67,15 @@ fn every_shipped_file_validates() {
                 i.timing.sensor_cycle_us,
                 i.timing.duration_us
             ),
-            (10_000, 100_000, 12_000_000)
+            (
+                10_000,
+                100_000,
+                if OCCLUSION.contains(&name) {
+                    16_000_000
+                } else {
+                    12_000_000
+                }
+            )
         );
         assert_eq!(
             i.planner,
@@ -103,8 +117,13 @@ fn existence_crosses_p_confirm_after_half_a_second_to_one_and_a_half() {
             i.planner.p_confirm,
         );
         let seconds = k as f64 * i.timing.sensor_cycle_us as f64 * 1e-6;
+        let window = if OCCLUSION.contains(&name) {
+            0.1..=0.3
+        } else {
+            0.5..=1.5
+        };
         assert!(
-            (0.5..=1.5).contains(&seconds),
+            window.contains(&seconds),
             "{name}: existence confirmed after {seconds} s"
         );
     }
@@ -190,6 +209,23 @@ fn the_situations_of_world_md() {
     ));
     assert!(support(&s, "suspect.speed.at_s").1 > support(&s, "suspect.speed.at_s").0);
     assert!(support(&s, "sensor.clutter_mean").0 > 0.0);
+
+    // The building hides the cross street's car at its start; the car drives toward the
+    // path on the crossing lane, at most at its speed limit, yielding or not.
+    let s = load("occluded_intersection");
+    let i = s.nominal();
+    let lane = &i.crossings[0];
+    let car = i.objects.last().unwrap();
+    assert_eq!((car.s_m, lane.from), (lane.s_m, phantasis_model::Side::Left));
+    assert!(car.d_m > 0.0);
+    assert!(support(&s, "suspect.lateral.speed_mps").1 <= lane.speed_limit_mps);
+    assert!(matches!(
+        s.random().iter().find(|(k, _)| k == "suspect.lateral.decel_mps2"),
+        Some((_, Distribution::Choice { values })) if values == &vec![0.0, 3.0]
+    ));
+    let o = &i.occluders[0];
+    assert!(o.s_m + o.length_m / 2.0 < lane.s_m - lane.width_m / 2.0);
+    assert!(o.d_m - o.width_m / 2.0 < car.d_m && car.d_m < o.d_m + o.width_m / 2.0);
 
     let s = load("free_road");
     assert_eq!(s.p_real(), 0.0);
