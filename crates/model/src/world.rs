@@ -411,3 +411,35 @@ impl Default for OcclusionSettings {
         }
     }
 }
+
+/// Settings of the intention estimate of a vehicle on a crossing lane and of the selection
+/// rule between passing before it and yielding (Taş, Hauser & Stiller 2018).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct IntentionSettings {
+    /// Prior probability that a newly tracked crossing vehicle goes (does not yield).
+    pub prior_go: f64,
+    /// Window over which its deceleration is measured from the tracked speed, s.
+    pub window_s: f64,
+    /// Standard deviation of the measured deceleration, m/s².
+    pub sigma_mps2: f64,
+    /// Mean deceleration of a yielding driver that is braking, m/s² (positive).
+    pub yield_decel_mps2: f64,
+    /// Probability that a yielding driver is already braking in a window.
+    pub p_braking_if_yield: f64,
+    /// Entropy threshold of the selection rule, nats (at most ln 2).
+    pub h_max_nats: f64,
+}
+
+impl Default for IntentionSettings {
+    fn default() -> Self {
+        Self {
+            prior_go: 0.5,
+            window_s: 0.5,
+            sigma_mps2: 0.5,
+            yield_decel_mps2: 2.0,
+            p_braking_if_yield: 0.5,
+            h_max_nats: 0.5,
+        }
+    }
+}

@@ -63,6 +63,6 @@ mod validate;
 
 pub use cost::branch_cost;
 pub use grid::{derivatives, initial_pins};
-pub use policies::{plan_z, weights};
+pub use policies::{binary_entropy, plan_z, select_alternative, weights, Alternative, Selection};
 pub use solve::{plan, Workspace};
 pub use validate::{validate, PlanError};

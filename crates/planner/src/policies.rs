@@ -51,6 +51,63 @@ pub fn weights(p: f64, rates: &DetectorRates, weighting: Weighting) -> Weights {
     }
 }
 
+/// Binary entropy of an intention probability, nats: `H(p) = -p ln p - (1-p) ln(1-p)`
+/// (`H(0) = H(1) = 0`, `H(1/2) = ln 2`). NaN for `p` outside [0, 1].
+pub fn binary_entropy(p: f64) -> f64 {
+    if !(0.0..=1.0).contains(&p) {
+        return f64::NAN;
+    }
+    let term = |x: f64| if x > 0.0 { -x * x.ln() } else { 0.0 };
+    term(p) + term(1.0 - p)
+}
+
+/// One maneuver alternative at a crossing conflict with a vehicle of unknown intention.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Alternative {
+    /// Pass before the other vehicle (it yields).
+    Pass,
+    /// Yield to it (it goes).
+    Yield,
+}
+
+/// What the ego executes: one decided alternative, or the undecided combined motion.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Selection {
+    /// The single-branch plan of this alternative.
+    Decided(Alternative),
+    /// Plan C's combined plan of both alternatives, weighted by the intention probabilities.
+    Undecided,
+}
+
+/// The selection rule of decision-time postponing (Taş, Hauser & Stiller 2018), for the
+/// probability `p_go` that the other vehicle goes and the costs of the two single-branch
+/// plans (`None`: that alternative is infeasible, its plan fell back to plan Z):
+///
+/// - while the intention is uncertain, `H(p_go) >= h_max_nats`: [`Selection::Undecided`];
+/// - otherwise the likely intention is "go" when `p_go > 1/2`, else "yield"; the
+///   alternatives consistent with it are {Yield} for "go" (passing before a vehicle that
+///   goes is a collision course) and {Pass, Yield} for "yield" (yielding is always
+///   consistent, only slower); the feasible consistent alternative of lowest cost is
+///   executed (a tie goes to Yield); with none feasible, the combined motion.
+pub fn select_alternative(
+    p_go: f64,
+    h_max_nats: f64,
+    cost_pass: Option<f64>,
+    cost_yield: Option<f64>,
+) -> Selection {
+    let h = binary_entropy(p_go);
+    if h.is_nan() || h >= h_max_nats {
+        return Selection::Undecided;
+    }
+    let pass = if p_go > 0.5 { None } else { cost_pass };
+    match (pass, cost_yield) {
+        (Some(p), Some(y)) if p < y => Selection::Decided(Alternative::Pass),
+        (_, Some(_)) => Selection::Decided(Alternative::Yield),
+        (Some(_), None) => Selection::Decided(Alternative::Pass),
+        (None, None) => Selection::Undecided,
+    }
+}
+
 /// The pinned state at `t_P`: position (m), speed `v_pin = (s_P - s_{P-1})/ts` (m/s) and
 /// acceleration `(s_P - 2 s_{P-1} + s_{P-2})/ts²` (m/s², 0 with a single interval of pins).
 fn pinned_state(pinned: &[f64], ts: f64) -> (f64, f64, f64) {
@@ -371,6 +428,52 @@ mod tests {
             present: Some((0..n).map(|i| i >= first).collect()),
             kind: phantasis_model::ObjectKind::Tracked,
         }
+    }
+
+    #[test]
+    fn binary_entropy_matches_hand_computed_values() {
+        assert_eq!(binary_entropy(0.0), 0.0);
+        assert_eq!(binary_entropy(1.0), 0.0);
+        assert!((binary_entropy(0.5) - std::f64::consts::LN_2).abs() < 1e-15);
+        // p = 0.1: -0.1 ln 0.1 - 0.9 ln 0.9 = 0.230259 + 0.094824 = 0.325083 nats.
+        assert!((binary_entropy(0.1) - 0.325_082_973_391_448_2).abs() < 1e-12);
+        assert!((binary_entropy(0.9) - binary_entropy(0.1)).abs() < 1e-15);
+        assert!(binary_entropy(1.2).is_nan());
+    }
+
+    #[test]
+    fn the_selection_rule_decides_only_below_the_entropy_threshold() {
+        // H(0.2) = 0.5004 nats, H(0.19) = 0.4862, H(0.81) = 0.4862.
+        let h = 0.5;
+        assert_eq!(
+            select_alternative(0.2, h, Some(1.0), Some(5.0)),
+            Selection::Undecided
+        );
+        // Likely yield: the cheaper of pass and yield.
+        assert_eq!(
+            select_alternative(0.19, h, Some(1.0), Some(5.0)),
+            Selection::Decided(Alternative::Pass)
+        );
+        assert_eq!(
+            select_alternative(0.19, h, Some(6.0), Some(5.0)),
+            Selection::Decided(Alternative::Yield)
+        );
+        // Likely go: passing is not consistent, however cheap.
+        assert_eq!(
+            select_alternative(0.81, h, Some(1.0), Some(5.0)),
+            Selection::Decided(Alternative::Yield)
+        );
+        // Infeasible alternatives are skipped; none feasible: undecided.
+        assert_eq!(
+            select_alternative(0.05, h, Some(1.0), None),
+            Selection::Decided(Alternative::Pass)
+        );
+        assert_eq!(select_alternative(0.95, h, Some(1.0), None), Selection::Undecided);
+        // A tie goes to yielding.
+        assert_eq!(
+            select_alternative(0.05, h, Some(2.0), Some(2.0)),
+            Selection::Decided(Alternative::Yield)
+        );
     }
 
     #[test]
