@@ -436,7 +436,7 @@ impl Default for IntentionSettings {
         Self {
             prior_go: 0.5,
             window_s: 0.5,
-            sigma_mps2: 0.5,
+            sigma_mps2: 1.0,
             yield_decel_mps2: 2.0,
             p_braking_if_yield: 0.5,
             h_max_nats: 0.5,

@@ -17,12 +17,15 @@
 
 use phantasis_model::time::micros_to_secs;
 use phantasis_model::{
-    EgoState, Micros, ObjectScript, Origin, OrientedBox, PhantomSource, PlanRequest, Policy,
-    SensorPose, Track, TruthObject,
+    EgoState, Micros, ObjectKind, ObjectScript, Origin, OrientedBox, PhantomSource, PlanRequest,
+    Policy, SensorPose, Track, TruthObject, Weighting,
 };
 use phantasis_planner::{initial_pins, Workspace};
 use phantasis_scenario::Instance;
-use phantasis_sensor::{hypothetical_objects, predict_objects, Detector, EgoOnPath, Scene, Tracker};
+use phantasis_planner::{binary_entropy, select_alternative, Alternative, Selection};
+use phantasis_sensor::{
+    hypothetical_objects, predict_objects, Detector, EgoOnPath, IntentionFilter, Scene, Tracker,
+};
 use phantasis_sim::{
     boxes_overlap, ego_box, front_bumper, front_s, object_path_state, object_plane_state,
     phantom_plane_state, ConstantSpeedReference, Controller, LongitudinalReference, PlanReference,
@@ -68,6 +71,11 @@ pub fn episode(
         .collect();
     let detector = Detector::new(&instance.sensor)?.with_occluders(occluders)?;
     let mut tracker = Tracker::new(&instance.tracker, &instance.sensor)?;
+    let mut intentions = instance
+        .intention
+        .as_ref()
+        .map(IntentionFilter::new)
+        .transpose()?;
     let dt_s = micros_to_secs(timing.dt_us);
 
     let mut ego = initial_state(instance, &path);
@@ -105,6 +113,10 @@ pub fn episode(
             let cycle = (t_us / timing.sensor_cycle_us) as u64;
             let detections = detector.observe(pose, &truths, &mut rng(seed, Stream::Sensor, cycle));
             tracker.update(t_us, &detections, &|x, y| detector.sees(pose, x, y))?;
+            if let Some(filter) = intentions.as_mut() {
+                let r_zone = 0.5 * instance.lane_width_m;
+                filter.update(t_us, tracker.tracks(), &instance.crossings, &path, r_zone);
+            }
             sensor_records.push(SensorRecord {
                 t_us,
                 pose,
@@ -128,6 +140,7 @@ pub fn episode(
                 path: &path,
                 assumed: *tracker.assumed_rates(),
                 detector: &detector,
+                intentions: intentions.as_ref(),
                 workspace,
             })?;
             let s = record.result.branches[0].s.clone();
@@ -316,6 +329,7 @@ struct ReplanInput<'a> {
     path: &'a ReferencePath,
     assumed: phantasis_model::DetectorRates,
     detector: &'a Detector,
+    intentions: Option<&'a IntentionFilter>,
     workspace: &'a mut Workspace,
 }
 
@@ -378,7 +392,23 @@ fn replan(input: ReplanInput<'_>) -> Result<PlanRecord, RunError> {
         pinned,
         objects,
     };
-    let result = phantasis_planner::plan(&request, input.workspace)?;
+    let crossing = input.intentions.and_then(|filter| {
+        request
+            .objects
+            .iter()
+            .enumerate()
+            .filter(|(_, o)| o.kind == ObjectKind::Tracked)
+            .find_map(|(k, o)| filter.p_go(o.id).map(|p| (k, p)))
+    });
+    let (request, result) = match (crossing, &input.instance.intention) {
+        (Some((k, p_go)), Some(settings)) => {
+            plan_with_intention(request, k, p_go, settings, input.workspace)?
+        }
+        _ => {
+            let result = phantasis_planner::plan(&request, input.workspace)?;
+            (request, result)
+        }
+    };
     Ok(PlanRecord {
         t0_us: input.t_us,
         active_from_us: input.t_us + input.instance.timing.replan_us,
@@ -386,6 +416,60 @@ fn replan(input: ReplanInput<'_>) -> Result<PlanRecord, RunError> {
         objects: request.objects,
         result,
     })
+}
+
+/// One replan with a crossing vehicle of unknown intention (object `k`, probability `p_go`
+/// that it goes), by policy:
+///
+/// - A assumes it yields: its existence is set to 0, so A ignores it;
+/// - B treats it as real (B's own rule);
+/// - C applies the selection rule ([`select_alternative`]): while `H(p_go) >= h_max` it
+///   executes the combined plan of both alternatives, plan C with the object's existence
+///   replaced by `p_track · p_go` and the weights `w_A = 1 - p`, `w_B = p` (branch A
+///   "pass before", which ignores the vehicle; branch B "yield", with its gap rows on the
+///   tail and Plan-Z rows on the shared segment); below the threshold it solves the single
+///   alternatives, "pass" (the request without the vehicle) and "yield" (the vehicle
+///   confirmed, existence 1: gap rows on every free index), and executes the one the rule
+///   picks. An alternative that falls back to plan Z is infeasible.
+fn plan_with_intention(
+    mut request: PlanRequest,
+    k: usize,
+    p_go: f64,
+    settings: &phantasis_model::IntentionSettings,
+    workspace: &mut Workspace,
+) -> Result<(PlanRequest, phantasis_model::PlanResult), RunError> {
+    let plan = |r: &PlanRequest, ws: &mut Workspace| phantasis_planner::plan(r, ws);
+    match request.policy {
+        Policy::A => {
+            request.objects[k].existence = 0.0;
+        }
+        Policy::C => {
+            if binary_entropy(p_go) < settings.h_max_nats {
+                let mut pass = request.clone();
+                pass.objects.remove(k);
+                let mut yield_ = request.clone();
+                yield_.objects[k].existence = 1.0;
+                let pass_result = plan(&pass, workspace)?;
+                let yield_result = plan(&yield_, workspace)?;
+                let cost = |r: &phantasis_model::PlanResult| r.fallback.is_none().then_some(r.cost);
+                match select_alternative(
+                    p_go,
+                    settings.h_max_nats,
+                    cost(&pass_result),
+                    cost(&yield_result),
+                ) {
+                    Selection::Decided(Alternative::Pass) => return Ok((pass, pass_result)),
+                    Selection::Decided(Alternative::Yield) => return Ok((yield_, yield_result)),
+                    Selection::Undecided => {}
+                }
+            }
+            request.objects[k].existence *= p_go;
+            request.params.weighting = Weighting::Existence;
+        }
+        Policy::B | Policy::Z => {}
+    }
+    let result = plan(&request, workspace)?;
+    Ok((request, result))
 }
 
 /// The track of the suspect in one sensor record (by ground-truth origin: for logs, teaching

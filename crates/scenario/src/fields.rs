@@ -499,6 +499,26 @@ pub(crate) fn for_each_number(file: &mut FileSpec, visit: &mut dyn FnMut(Number<
     w.real("occlusion.lane_step_m", &mut o.lane_step_m, pos);
     w.real("occlusion.length_m", &mut o.length_m, pos);
 
+    if let Some(it) = file.intention.as_mut() {
+        let open = Range {
+            lo: End::Open(0.0),
+            hi: End::Open(1.0),
+        };
+        w.real("intention.prior_go", &mut it.prior_go, open);
+        w.real("intention.window_s", &mut it.window_s, pos);
+        w.real("intention.sigma_mps2", &mut it.sigma_mps2, pos);
+        w.real("intention.yield_decel_mps2", &mut it.yield_decel_mps2, pos);
+        w.real("intention.p_braking_if_yield", &mut it.p_braking_if_yield, open);
+        w.real(
+            "intention.h_max_nats",
+            &mut it.h_max_nats,
+            Range {
+                lo: End::Open(0.0),
+                hi: End::Closed(std::f64::consts::LN_2),
+            },
+        );
+    }
+
     let q = &mut file.suspect;
     w.id("suspect.id".into(), &mut q.id);
     w.real("suspect.p_real", &mut q.p_real, Range::PROBABILITY);

@@ -54,6 +54,7 @@
 //! | `[[occluders]]` | boxes that block the sensor's line of sight (buildings, hedges), aligned with the path: `s_m`, `d_m` (centre), `length_m`, `width_m` |
 //! | `[[crossings]]` | lanes that cross the ego path at right angles: `id`, `s_m` (the lane's centre line on the ego path), `width_m` (the conflict zone is `s_m ± width_m/2`), `from` = `"left"` / `"right"` (where its traffic comes from), `speed_limit_mps` |
 //! | `[occlusion]` | hypothetical objects on hidden crossing lanes: `b_comfort_mps2` [3], `a_clear_mps2` [1], `detect_latency_s` [0.5], `lane_step_m` [0.5], `length_m` [4.5] (see `phantasis_sensor::hypothetical`) |
+//! | `[intention]` | present to estimate crossing vehicles' intentions and plan with the selection rule (see `phantasis_sensor::intention`, `phantasis_planner::select_alternative`): `prior_go` [0.5], `window_s` [0.5], `sigma_mps2` [1], `yield_decel_mps2` [2], `p_braking_if_yield` [0.5], `h_max_nats` [0.5] |
 //! | `[random]` | `"<field path>" = <distribution>` |
 //!
 //! Positions are in the ego path's coordinates: arc length `s_m` of the object's centre
@@ -101,7 +102,7 @@ use std::path::Path;
 
 use phantasis_model::time::{secs_to_micros, Micros};
 use phantasis_model::{
-    ControllerParams, CrossingLane, ObjectScript, Occluder, OcclusionSettings, PathSpec,
+    ControllerParams, CrossingLane, IntentionSettings, ObjectScript, Occluder, OcclusionSettings, PathSpec,
     PhantomSource, PlannerParams, SensorSettings, TrackerSettings, VehicleParams,
 };
 use rand::Rng;
@@ -184,6 +185,9 @@ pub struct Instance {
     pub crossings: Vec<CrossingLane>,
     /// Settings of hypothetical objects on hidden crossing lanes (`[occlusion]`).
     pub occlusion: OcclusionSettings,
+    /// Intention estimate of crossing vehicles and the selection rule (`[intention]`;
+    /// `None`: a crossing vehicle is an ordinary track).
+    pub intention: Option<IntentionSettings>,
     /// The `[random]` draws of this instance, `(field path, value)` sorted by path; empty for
     /// the nominal instance.
     pub drawn: Vec<(String, f64)>,
@@ -364,6 +368,7 @@ fn build(file: &FileSpec, real: bool, drawn: Vec<(String, f64)>) -> Instance {
         occluders: file.occluders.clone(),
         crossings: file.crossings.clone(),
         occlusion: file.occlusion.clone(),
+        intention: file.intention.clone(),
         drawn,
     }
 }

@@ -21,7 +21,7 @@ use crate::random::Distribution;
 use crate::spec::FileSpec;
 
 /// The top-level keys of a scenario file.
-pub(crate) const TABLES: [&str; 16] = [
+pub(crate) const TABLES: [&str; 17] = [
     "name",
     "description",
     "episode",
@@ -37,6 +37,7 @@ pub(crate) const TABLES: [&str; 16] = [
     "occluders",
     "crossings",
     "occlusion",
+    "intention",
     "random",
 ];
 
@@ -257,6 +258,9 @@ pub(crate) fn read_tables(doc: &ImDocument<String>, report: &mut Report<'_>) -> 
     table!(occluders);
     table!(crossings);
     table!(occlusion);
+    if let Some(v) = pick(doc, "intention", report) {
+        file.intention = Some(v);
+    }
     let why = "every scenario names its one uncertain object in [suspect]";
     if let Some(s) = required(pick(doc, "suspect", report), "suspect", why, report) {
         file.suspect = s;

@@ -6,7 +6,7 @@
 //! (`sensor.tp` rather than `sensor.rates.tp`) or adds fields (`suspect.p_real`).
 
 use phantasis_model::{
-    CrossingLane, DetectorRates, LateralMotion, ObjectScript, Occluder, OcclusionSettings,
+    CrossingLane, DetectorRates, IntentionSettings, LateralMotion, ObjectScript, Occluder, OcclusionSettings,
     PathSpec, PhantomSource, SensorSettings, SpeedProfile,
 };
 use serde::Deserialize;
@@ -249,6 +249,8 @@ pub struct FileSpec {
     pub crossings: Vec<CrossingLane>,
     /// `[occlusion]`.
     pub occlusion: OcclusionSettings,
+    /// `[intention]`: present when crossing vehicles' intentions are estimated.
+    pub intention: Option<IntentionSettings>,
     /// Whether the file writes `planner.v_ref` (it must then equal the desired speed).
     pub v_ref_given: bool,
 }
@@ -284,6 +286,7 @@ impl FileSpec {
             occluders: Vec::new(),
             crossings: Vec::new(),
             occlusion: OcclusionSettings::default(),
+            intention: None,
             v_ref_given: false,
         }
     }

@@ -13,7 +13,8 @@
 //! ```
 //!
 //! with `σ = sigma_mps2`, `b_y = yield_decel_mps2`, `q = p_braking_if_yield`, from
-//! `logit(prior_go)` when the track is first seen on the lane. Holding speed is weak evidence
+//! `logit(prior_go)` when the track is first seen on the lane at an age of at least
+//! `window_s` (a younger track's velocity is its first noisy measurements). Holding speed is weak evidence
 //! for "go" (the ratio is at most `1/(1-q)` per window), braking is strong evidence for
 //! "yield". A vehicle slower than [`STANDING_MPS`] gives no evidence (it stands at its stop
 //! line, and the planner's prediction no longer puts it on the ego path). Tracks that leave
@@ -128,6 +129,8 @@ impl IntentionFilter {
                 continue;
             };
             let state = match self.states.get(&track.id) {
+                // A young track's velocity is its first noisy measurements: no anchor yet.
+                None if micros_to_secs(t_us - track.born_us) + 1e-9 < s.window_s => continue,
                 None => State {
                     log_odds_go: (s.prior_go / (1.0 - s.prior_go)).ln(),
                     anchor_us: t_us,
@@ -196,7 +199,7 @@ mod tests {
             width: 1.8,
             heading: -std::f64::consts::FRAC_PI_2,
             t_us: 0,
-            born_us: 0,
+            born_us: -500_000,
             last_detected_us: 0,
             detections: 1,
             origin: Origin::Real(1),
@@ -205,7 +208,10 @@ mod tests {
 
     #[test]
     fn the_likelihood_ratio_is_the_mixture_of_its_normals() {
-        let s = IntentionSettings::default();
+        let s = IntentionSettings {
+            sigma_mps2: 0.5,
+            ..IntentionSettings::default()
+        };
         // a = 0: ln N(0;0,σ) - ln(0.5 N(0;0,σ) + 0.5 N(0;-2,σ)); with σ = 0.5 the second
         // density is e^-8 times the first: -ln(0.5 + 0.5 e^-8).
         let want = -(0.5 + 0.5 * (-8.0f64).exp()).ln();
@@ -213,11 +219,18 @@ mod tests {
         // a = -2: the go density is e^-8 of the braking one: -8 - ln(0.5 e^-8 + 0.5).
         let want = -8.0 - (0.5 * (-8.0f64).exp() + 0.5).ln();
         assert!((log_likelihood_ratio(-2.0, &s) - want).abs() < 1e-12);
+        // σ = 1 (the default): e^-2 instead of e^-8.
+        let s = IntentionSettings::default();
+        let want = -2.0 - (0.5 * (-2.0f64).exp() + 0.5).ln();
+        assert!((log_likelihood_ratio(-2.0, &s) - want).abs() < 1e-12);
     }
 
     #[test]
     fn braking_drives_p_go_down_and_holding_speed_slowly_up() {
-        let s = IntentionSettings::default();
+        let s = IntentionSettings {
+            sigma_mps2: 0.5,
+            ..IntentionSettings::default()
+        };
         let lane = CrossingLane {
             id: 1,
             s_m: 61.75,
@@ -243,6 +256,12 @@ mod tests {
         let p = 1.0 / (1.0 + (-logit).exp());
         assert!((f.p_go(3).unwrap() - p).abs() < 1e-12);
         assert!(p < 0.01);
+        // A track born 0.2 s ago is not yet anchored.
+        let mut young = track(40.0, 10.0);
+        young.id = 9;
+        young.born_us = 1_300_000;
+        f.update(1_500_000, &[young], &lanes, &Straight, 1.75);
+        assert_eq!(f.p_go(9), None);
         // Off the lane (past the ego lane edge): forgotten.
         f.update(1_500_000, &[track(1.0, 9.0)], &lanes, &Straight, 1.75);
         assert_eq!(f.p_go(3), None);

@@ -15,6 +15,7 @@
 //! d(t) = d_m - sgn(d_m) · x(t - at)                                      Cross
 //! x(τ) = u τ                      (τ <= τ_b, or always when b = 0)
 //!      = u τ_b + u r - b r²/2,  r = min(τ - τ_b, u/b)   (τ > τ_b),  τ_b = max(0, (D - u²/2b)/u)
+//!   with b raised to u²/(2D) when that is larger (a yielding driver stands at its line)
 //! ```
 //!
 //! (`Cross`: a vehicle on a crossing lane driving toward and across the path at `u`; when it
@@ -195,20 +196,27 @@ fn lateral(motion: &LateralMotion, d0: f64, t: f64) -> (f64, f64) {
         } => {
             let toward = -d0.signum();
             let toward = if toward == 0.0 { -1.0 } else { toward };
-            let tau = (t - at_s).max(0.0);
-            let (x, rate) = cross_travel(speed_mps, (stop_d_m - d0).abs(), decel_mps2, tau);
+            if t < at_s {
+                return (d0, 0.0);
+            }
+            let (x, rate) = cross_travel(speed_mps, (stop_d_m - d0).abs(), decel_mps2, t - at_s);
             (d0 + toward * x, toward * rate)
         }
     }
 }
 
 /// Distance travelled and speed after `tau` s of a crossing drive at `u` m/s that, when
-/// `b > 0`, brakes at `b` so as to stand after `stop` m (at once when `stop < u²/(2b)`,
-/// standing after `u²/(2b)` then): (m, m/s).
+/// `b > 0`, brakes at `b` so as to stand after `stop` m (at once and at `u²/(2 stop)` when
+/// `stop < u²/(2b)`: a yielding driver brakes as hard as it takes): (m, m/s).
 fn cross_travel(u: f64, stop: f64, b: f64, tau: f64) -> (f64, f64) {
     if b <= 0.0 {
         return (u * tau, u);
     }
+    let b = if stop > 0.0 {
+        b.max(u * u / (2.0 * stop))
+    } else {
+        b
+    };
     let cruise = ((stop - u * u / (2.0 * b)) / u).max(0.0);
     if tau <= cruise {
         return (u * tau, u);
@@ -351,6 +359,12 @@ mod tests {
         o.d_m = -30.0;
         assert!(close(at(&o, 5.0).d_m, 10.0) && close(at(&o, 5.0).speed_lateral_mps, 10.0));
         assert!(validate_object_script(&car(SpeedProfile::Stopped, cross(-1.0))).is_err());
+        // Yielding at 1 m/s² would take 50 m; the stop line is 25 m away, so it brakes at
+        // 100/50 = 2 m/s² from t = 1 s and stands at d = 5 m after 5 s.
+        let mut o = car(SpeedProfile::Stopped, cross(1.0));
+        o.d_m = 30.0;
+        assert!(close(at(&o, 2.0).d_m, 30.0 - 10.0 + 1.0) && close(at(&o, 2.0).speed_lateral_mps, -8.0));
+        assert!(close(at(&o, 7.0).d_m, 5.0));
     }
 
     /// 10 m/s, braking at 4 m/s² from t = 2 s: stops at t = 4.5 s after 20 + 12.5 m.
