@@ -468,7 +468,10 @@ mod tests {
             select_alternative(0.05, h, Some(1.0), None),
             Selection::Decided(Alternative::Pass)
         );
-        assert_eq!(select_alternative(0.95, h, Some(1.0), None), Selection::Undecided);
+        assert_eq!(
+            select_alternative(0.95, h, Some(1.0), None),
+            Selection::Undecided
+        );
         // A tie goes to yielding.
         assert_eq!(
             select_alternative(0.05, h, Some(2.0), Some(2.0)),
@@ -482,7 +485,11 @@ mod tests {
         let n = params.n;
         let mut hypo = object(1000, 1.0, 40.0, 0, n);
         hypo.kind = ObjectKind::Hypothetical;
-        let objects = vec![object(3, 0.95, 60.0, 0, n), object(4, 0.3, 50.0, 0, n), hypo];
+        let objects = vec![
+            object(3, 0.95, 60.0, 0, n),
+            object(4, 0.3, 50.0, 0, n),
+            hypo,
+        ];
         let request = |policy| PlanRequest {
             params: params.clone(),
             detector: DetectorRates::new(0.9, 0.1),
@@ -490,11 +497,15 @@ mod tests {
             pinned: vec![0.0, 1.0, 2.0],
             objects: objects.clone(),
         };
-        let real_of = |s: &Setup, b: usize| s.branches[b].real.iter().map(|r| r.0).collect::<Vec<_>>();
+        let real_of =
+            |s: &Setup, b: usize| s.branches[b].real.iter().map(|r| r.0).collect::<Vec<_>>();
         let a = setup(&request(Policy::A)).unwrap();
         assert_eq!((real_of(&a, 0), a.considered.clone()), (vec![0], vec![0]));
         let b = setup(&request(Policy::B)).unwrap();
-        assert_eq!((real_of(&b, 0), b.considered.clone()), (vec![0, 1, 2], vec![0, 1, 2]));
+        assert_eq!(
+            (real_of(&b, 0), b.considered.clone()),
+            (vec![0, 1, 2], vec![0, 1, 2])
+        );
         // C: the hypothetical object (existence 1) is neither confirmed nor the critical
         // uncertain object (which is object 4, not the nearer hypothetical at 40 m).
         let c = setup(&request(Policy::C)).unwrap();

@@ -17,12 +17,12 @@
 
 use phantasis_model::time::micros_to_secs;
 use phantasis_model::{
-    EgoState, Micros, ObjectKind, ObjectScript, Origin, OrientedBox, PhantomSource, PlanRequest,
+    EgoState, Micros, ObjectKind, ObjectScript, OrientedBox, Origin, PhantomSource, PlanRequest,
     Policy, SensorPose, Track, TruthObject, Weighting,
 };
+use phantasis_planner::{binary_entropy, select_alternative, Alternative, Selection};
 use phantasis_planner::{initial_pins, Workspace};
 use phantasis_scenario::Instance;
-use phantasis_planner::{binary_entropy, select_alternative, Alternative, Selection};
 use phantasis_sensor::{
     hypothetical_objects, predict_objects, Detector, EgoOnPath, IntentionFilter, Scene, Tracker,
 };

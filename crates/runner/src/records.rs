@@ -577,7 +577,10 @@ pub fn markdown(batch: &Batch, summary: &Summary) -> String {
                  min gap m (finite/runs) | min TTC s (finite/runs) | plan Z per run | \
                  time to cross s (crossed/runs) |"
             );
-            let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+            let _ = writeln!(
+                md,
+                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+            );
             for g in s.groups.iter().filter(|g| g.suspect_real == real) {
                 let failed = if g.failed > 0 {
                     format!(" (+{} failed)", g.failed)

@@ -38,7 +38,10 @@ fn c_does_not_collide_with_an_uncompliant_hidden_car_where_a_does() {
         let c = run(&s, Policy::C, seed);
         assert!(!c.collision, "seed {seed}: C collided");
         // C waited where it could not see: it crosses later than A.
-        let (ta, tc) = (a.time_to_cross.expect("a crossing"), c.time_to_cross.expect("a crossing"));
+        let (ta, tc) = (
+            a.time_to_cross.expect("a crossing"),
+            c.time_to_cross.expect("a crossing"),
+        );
         if !a.collision && ta.is_finite() {
             assert!(tc > ta, "seed {seed}: C crossed at {tc} s, A at {ta} s");
         }

@@ -495,7 +495,11 @@ pub(crate) fn for_each_number(file: &mut FileSpec, visit: &mut dyn FnMut(Number<
     let o = &mut file.occlusion;
     w.real("occlusion.b_comfort_mps2", &mut o.b_comfort_mps2, pos);
     w.real("occlusion.a_clear_mps2", &mut o.a_clear_mps2, pos);
-    w.real("occlusion.detect_latency_s", &mut o.detect_latency_s, non_neg);
+    w.real(
+        "occlusion.detect_latency_s",
+        &mut o.detect_latency_s,
+        non_neg,
+    );
     w.real("occlusion.lane_step_m", &mut o.lane_step_m, pos);
     w.real("occlusion.length_m", &mut o.length_m, pos);
 
@@ -508,7 +512,11 @@ pub(crate) fn for_each_number(file: &mut FileSpec, visit: &mut dyn FnMut(Number<
         w.real("intention.window_s", &mut it.window_s, pos);
         w.real("intention.sigma_mps2", &mut it.sigma_mps2, pos);
         w.real("intention.yield_decel_mps2", &mut it.yield_decel_mps2, pos);
-        w.real("intention.p_braking_if_yield", &mut it.p_braking_if_yield, open);
+        w.real(
+            "intention.p_braking_if_yield",
+            &mut it.p_braking_if_yield,
+            open,
+        );
         w.real(
             "intention.h_max_nats",
             &mut it.h_max_nats,

@@ -102,8 +102,8 @@ use std::path::Path;
 
 use phantasis_model::time::{secs_to_micros, Micros};
 use phantasis_model::{
-    ControllerParams, CrossingLane, IntentionSettings, ObjectScript, Occluder, OcclusionSettings, PathSpec,
-    PhantomSource, PlannerParams, SensorSettings, TrackerSettings, VehicleParams,
+    ControllerParams, CrossingLane, IntentionSettings, ObjectScript, Occluder, OcclusionSettings,
+    PathSpec, PhantomSource, PlannerParams, SensorSettings, TrackerSettings, VehicleParams,
 };
 use rand::Rng;
 use serde::Serialize;

@@ -6,8 +6,8 @@
 //! (`sensor.tp` rather than `sensor.rates.tp`) or adds fields (`suspect.p_real`).
 
 use phantasis_model::{
-    CrossingLane, DetectorRates, IntentionSettings, LateralMotion, ObjectScript, Occluder, OcclusionSettings,
-    PathSpec, PhantomSource, SensorSettings, SpeedProfile,
+    CrossingLane, DetectorRates, IntentionSettings, LateralMotion, ObjectScript, Occluder,
+    OcclusionSettings, PathSpec, PhantomSource, SensorSettings, SpeedProfile,
 };
 use serde::Deserialize;
 

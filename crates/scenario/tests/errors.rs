@@ -413,8 +413,9 @@ fn occluder_and_crossing_lane_numbers_are_checked_with_their_position() {
     let got = problems(&text);
     assert_eq!(got.len(), 2, "{got:?}");
     assert!(
-        got.iter()
-            .any(|p| p.starts_with(&format!("x.toml:{length}:1: occluders[0].length_m = -2 is outside"))),
+        got.iter().any(|p| p.starts_with(&format!(
+            "x.toml:{length}:1: occluders[0].length_m = -2 is outside"
+        ))),
         "{got:?}"
     );
     assert!(

@@ -216,7 +216,10 @@ fn the_situations_of_world_md() {
     let i = s.nominal();
     let lane = &i.crossings[0];
     let car = i.objects.last().unwrap();
-    assert_eq!((car.s_m, lane.from), (lane.s_m, phantasis_model::Side::Left));
+    assert_eq!(
+        (car.s_m, lane.from),
+        (lane.s_m, phantasis_model::Side::Left)
+    );
     assert!(car.d_m > 0.0);
     assert!(support(&s, "suspect.lateral.speed_mps").1 <= lane.speed_limit_mps);
     assert!(matches!(

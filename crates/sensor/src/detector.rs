@@ -33,9 +33,7 @@
 //! when a different ego motion changes what is in view: plans compared on the same seed see
 //! the same detector draws (common random numbers).
 
-use phantasis_model::{
-    Detection, Origin, OrientedBox, SensorPose, SensorSettings, TruthObject,
-};
+use phantasis_model::{Detection, OrientedBox, Origin, SensorPose, SensorSettings, TruthObject};
 use rand::Rng;
 use rand_distr::{Distribution, Poisson, StandardNormal};
 
@@ -130,7 +128,11 @@ impl Detector {
     /// that is not positive.
     pub fn with_occluders(mut self, occluders: Vec<OrientedBox>) -> Result<Detector, SensorError> {
         for o in &occluders {
-            for (field, value) in [("occluder.x", o.x), ("occluder.y", o.y), ("occluder.yaw", o.yaw)] {
+            for (field, value) in [
+                ("occluder.x", o.x),
+                ("occluder.y", o.y),
+                ("occluder.yaw", o.yaw),
+            ] {
                 check_range(field, value, f64::MIN, f64::MAX, "is not finite")?;
             }
             check_positive("occluder.length", o.length)?;

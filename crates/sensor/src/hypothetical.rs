@@ -337,7 +337,10 @@ mod tests {
                 r_hyp_m,
                 t_enter_s,
             } => {
-                assert!(r_vis_m <= 47.0 / 7.0 && r_vis_m > 47.0 / 7.0 - 0.011, "{r_vis_m}");
+                assert!(
+                    r_vis_m <= 47.0 / 7.0 && r_vis_m > 47.0 / 7.0 - 0.011,
+                    "{r_vis_m}"
+                );
                 assert_eq!((r_hyp_m, t_enter_s), (1.75, 0.0));
             }
             other => panic!("{other:?}"),

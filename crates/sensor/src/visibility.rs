@@ -223,7 +223,10 @@ mod tests {
             (2.0, 2.0),
         ];
         for (p, e) in pts.iter().zip(expected) {
-            assert!((p.0 - e.0).abs() < 1e-12 && (p.1 - e.1).abs() < 1e-12, "{p:?} {e:?}");
+            assert!(
+                (p.0 - e.0).abs() < 1e-12 && (p.1 - e.1).abs() < 1e-12,
+                "{p:?} {e:?}"
+            );
         }
     }
 }

@@ -363,7 +363,9 @@ mod tests {
         // 100/50 = 2 m/s² from t = 1 s and stands at d = 5 m after 5 s.
         let mut o = car(SpeedProfile::Stopped, cross(1.0));
         o.d_m = 30.0;
-        assert!(close(at(&o, 2.0).d_m, 30.0 - 10.0 + 1.0) && close(at(&o, 2.0).speed_lateral_mps, -8.0));
+        assert!(
+            close(at(&o, 2.0).d_m, 30.0 - 10.0 + 1.0) && close(at(&o, 2.0).speed_lateral_mps, -8.0)
+        );
         assert!(close(at(&o, 7.0).d_m, 5.0));
     }
 
