@@ -135,7 +135,7 @@ fn a_failing_run_is_recorded_and_the_rest_completes() {
         .find(|l| l.starts_with("free_road,B,2,"))
         .expect("row B 2");
     assert!(
-        b2.ends_with(",failed,,,,,,,,,,,,panicked: injected fault in run 2"),
+        b2.ends_with(",failed,,,,,,,,,,,,,panicked: injected fault in run 2"),
         "{b2}"
     );
     assert_eq!(summary.runs_failed, 2);

@@ -7,19 +7,21 @@ use phantasis_scenario::{Distribution, Scenario};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-const NAMES: [&str; 6] = [
+const NAMES: [&str; 7] = [
     "phantom_ahead",
     "cut_in",
     "crosswalk",
     "lead_vehicle_clutter",
     "free_road",
     "occluded_intersection",
+    "unprotected_crossing",
 ];
 
-/// The scenarios about occlusion rather than phantoms: the ego may wait at a hidden
-/// intersection (a longer episode), and a car that comes into view is confirmed within two
-/// cycles (tp 0.9, fp 0.2, prior 0.5), so that the release rule can act on it.
-const OCCLUSION: [&str; 1] = ["occluded_intersection"];
+/// The scenarios about crossing traffic rather than phantoms (occlusion, intentions): the
+/// ego may wait at the intersection (a longer episode), and a car that comes into view is
+/// confirmed within two cycles (tp 0.9, fp 0.2, prior 0.5), so that the release rule and
+/// the intention estimate can act on it.
+const OCCLUSION: [&str; 2] = ["occluded_intersection", "unprotected_crossing"];
 
 fn dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios")

@@ -37,6 +37,16 @@
 //! its closed form in odds, `o_k = o_0 · (tp/fp)^hits · ((1-tp)/(1-fp))^misses` when
 //! `p_survive = 1`.
 //!
+//! # Limited visibility and intentions
+//!
+//! [`Detector::with_occluders`] adds boxes that block the line of sight
+//! ([`visibility`]: nothing behind them is reported, and tracks behind them are not
+//! penalized for a miss). For lanes that cross the ego path, [`hypothetical`] places a
+//! hypothetical vehicle where a hidden lane meets the visible field (Taş & Stiller 2018) and
+//! releases it by a documented rule, and [`intention`] estimates whether a tracked crossing
+//! vehicle goes or yields from its deceleration. Both are pure functions of the tracks and
+//! the geometry; the planner decides what they mean per policy.
+//!
 //! # Reproducibility
 //!
 //! All randomness comes from the RNG passed to [`Detector::observe`], drawn in a fixed,
