@@ -120,3 +120,26 @@ pub struct PlanResult {
     /// Wall-clock time of the solve, µs (not deterministic; never part of a result file).
     pub solve_time_us: u64,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn object_kind_defaults_to_tracked_and_is_left_out_of_json() {
+        let text = r#"{"id": 1, "existence": 1.0, "mean": [5.0], "std": [0.1], "speed": [0.0]}"#;
+        let o: ObjectPrediction = serde_json::from_str(text).unwrap();
+        assert_eq!(o.kind, ObjectKind::Tracked);
+        assert!(!serde_json::to_string(&o).unwrap().contains("kind"));
+        let hypo = text.replace("}", r#", "kind": "hypothetical"}"#);
+        let o: ObjectPrediction = serde_json::from_str(&hypo).unwrap();
+        assert_eq!(o.kind, ObjectKind::Hypothetical);
+        assert!(serde_json::to_string(&o)
+            .unwrap()
+            .contains(r#""kind":"hypothetical""#));
+        assert!(serde_json::from_str::<ObjectPrediction>(
+            &text.replace("}", r#", "kind": "ghost"}"#)
+        )
+        .is_err());
+    }
+}
