@@ -23,6 +23,29 @@ pub struct ObjectPrediction {
     /// Whether the object is on the ego's path at each support index (default: all true).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub present: Option<Vec<bool>>,
+    /// What the object is: a track (default) or a hypothetical object at the border of the
+    /// field of view.
+    #[serde(default, skip_serializing_if = "ObjectKind::is_tracked")]
+    pub kind: ObjectKind,
+}
+
+/// What an object handed to the planner stands for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ObjectKind {
+    /// A track of the tracker (its existence is the tracker's).
+    #[default]
+    Tracked,
+    /// A hypothetical object where a hidden lane meets the visible field (Taş & Stiller
+    /// 2018): policy A ignores it, B treats it as real, C keeps only its Plan-Z rows.
+    Hypothetical,
+}
+
+impl ObjectKind {
+    /// Whether this is a track (the default, left out of JSON).
+    pub fn is_tracked(&self) -> bool {
+        *self == ObjectKind::Tracked
+    }
 }
 
 impl ObjectPrediction {
@@ -96,4 +119,27 @@ pub struct PlanResult {
     pub branches: Vec<Branch>,
     /// Wall-clock time of the solve, µs (not deterministic; never part of a result file).
     pub solve_time_us: u64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn object_kind_defaults_to_tracked_and_is_left_out_of_json() {
+        let text = r#"{"id": 1, "existence": 1.0, "mean": [5.0], "std": [0.1], "speed": [0.0]}"#;
+        let o: ObjectPrediction = serde_json::from_str(text).unwrap();
+        assert_eq!(o.kind, ObjectKind::Tracked);
+        assert!(!serde_json::to_string(&o).unwrap().contains("kind"));
+        let hypo = text.replace("}", r#", "kind": "hypothetical"}"#);
+        let o: ObjectPrediction = serde_json::from_str(&hypo).unwrap();
+        assert_eq!(o.kind, ObjectKind::Hypothetical);
+        assert!(serde_json::to_string(&o)
+            .unwrap()
+            .contains(r#""kind":"hypothetical""#));
+        assert!(serde_json::from_str::<ObjectPrediction>(
+            &text.replace("}", r#", "kind": "ghost"}"#)
+        )
+        .is_err());
+    }
 }

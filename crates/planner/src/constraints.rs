@@ -7,7 +7,12 @@
 //! - Plan Z, `i = P..2P-1`: with `y_i = Z_i - d0 - s_i - t_react · v_i`,
 //!   `‖(√2 · v_i, y_i - b_safe)‖₂ <= y_i + b_safe`, i.e. `v_i² <= 2 · b_safe · y_i`,
 //!   where the object's stopping bound is `Z_i = min_{j=0..=i} (lo_j + stop_j)`,
-//!   `stop_j = max(u_j, 0)² / (2 · b_obj)` (see [`stop_bound`]);
+//!   `stop_j = max(u_j, 0)² / (2 · b_obj)` (see [`stop_bound`]); and also at the next plan's
+//!   first pinned state, `s_2P` with the backward speed `(s_2P - s_2P-1)/ts`, which is what
+//!   the next plan's pinned stopping-distance check reads: so the brake stays possible from
+//!   plan to plan (recursive feasibility, the paper's Sec. V-B: after the part the next plan
+//!   pins, a safe stop must remain; without this row the next plan's pins may sit one step's
+//!   travel inside the bound and fall back to plan Z);
 //! - the trust region `|x_c - x̄_c| <= Δ` of the sequential convex loop.
 //!
 //! The same rows check a returned solution: a row violated by more than 1e-6 relative to
@@ -215,6 +220,27 @@ impl Constraints {
                 index: i,
             });
         }
+        let last = 2 * layout.pin;
+        if object.is_present(last) {
+            // The next plan's first pinned state: s_2P at the backward speed
+            // (s_2P - s_2P-1)/ts, as the pinned stopping-distance check reads it.
+            let bound = stop_bound(object, last, params) - frame.origin - params.d0;
+            let y = Lin::new(layout, frame, 0, &[(last, -1.0 - r), (last - 1, r)]).plus(bound);
+            let v = Lin::new(
+                layout,
+                frame,
+                0,
+                &[
+                    (last, std::f64::consts::SQRT_2 / ts),
+                    (last - 1, -std::f64::consts::SQRT_2 / ts),
+                ],
+            );
+            self.cones.push(Cone {
+                parts: [y.plus(b), v, y.plus(-b)],
+                kind: Kind::PlanZ(object.id),
+                index: last,
+            });
+        }
     }
 
     /// Trust-region rows `x_c - x̄_c <= Δ` and `x̄_c - x_c <= Δ` for every variable.
@@ -320,6 +346,7 @@ mod tests {
             std: vec![0.2; n],
             speed: vec![10.0; n],
             present: None,
+            kind: phantasis_model::ObjectKind::Tracked,
         };
         for i in 0..4 {
             assert!((stop_bound(&lead, i, &params) - 45.65).abs() < 1e-12);

@@ -416,6 +416,7 @@ mod tests {
                 solve_us_p50: 11,
                 solve_us_max: 13,
                 suspect_real: run_index % 2 == 0,
+                time_to_cross: (run_index % 3 == 0).then_some(x / 7.0),
             }),
         }
     }

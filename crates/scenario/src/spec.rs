@@ -6,8 +6,8 @@
 //! (`sensor.tp` rather than `sensor.rates.tp`) or adds fields (`suspect.p_real`).
 
 use phantasis_model::{
-    DetectorRates, LateralMotion, ObjectScript, PathSpec, PhantomSource, SensorSettings,
-    SpeedProfile,
+    CrossingLane, DetectorRates, IntentionSettings, LateralMotion, ObjectScript, Occluder,
+    OcclusionSettings, PathSpec, PhantomSource, SensorSettings, SpeedProfile,
 };
 use serde::Deserialize;
 
@@ -243,6 +243,14 @@ pub struct FileSpec {
     pub phantoms: Vec<PhantomSource>,
     /// `[suspect]`.
     pub suspect: SuspectSpec,
+    /// `[[occluders]]`.
+    pub occluders: Vec<Occluder>,
+    /// `[[crossings]]`.
+    pub crossings: Vec<CrossingLane>,
+    /// `[occlusion]`.
+    pub occlusion: OcclusionSettings,
+    /// `[intention]`: present when crossing vehicles' intentions are estimated.
+    pub intention: Option<IntentionSettings>,
     /// Whether the file writes `planner.v_ref` (it must then equal the desired speed).
     pub v_ref_given: bool,
 }
@@ -275,6 +283,10 @@ impl FileSpec {
                 lateral: LateralMotion::Keep,
                 appear_s: 0.0,
             },
+            occluders: Vec::new(),
+            crossings: Vec::new(),
+            occlusion: OcclusionSettings::default(),
+            intention: None,
             v_ref_given: false,
         }
     }
