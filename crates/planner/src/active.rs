@@ -40,6 +40,9 @@ use crate::grid::Lin;
 /// Working-set changes before the interior-point solve takes over.
 pub(crate) const MAX_STEPS: usize = 60;
 
+/// Spare vectors a solve keeps for the next one.
+const POOL_SIZE: usize = 256;
+
 /// Most rows or cones added to the working set in one step.
 const BATCH: usize = 8;
 
@@ -262,13 +265,15 @@ impl ActiveSet {
         })
     }
 
-    /// Empties the cache of `P⁻¹ a_r` for a problem of `rows` rows.
+    /// Empties the cache of `P⁻¹ a_r` for a problem of `rows` rows, keeping at most
+    /// [`POOL_SIZE`] spare vectors.
     fn cache_clear(&mut self, rows: usize) {
         for slot in &mut self.cache {
             if let Some(v) = slot.take() {
                 self.pool.push(v);
             }
         }
+        self.pool.truncate(POOL_SIZE);
         self.cache.resize_with(rows, || None);
     }
 
@@ -357,7 +362,8 @@ impl ActiveSet {
                         let row = &cons.rows[k];
                         dense(&row.lin, &mut e);
                         let cached = self.cache[k].get_or_insert_with(|| {
-                            let mut y = e.clone();
+                            let mut y = take(&mut pool, nvar);
+                            y.copy_from_slice(&e);
                             ldl.solve(&mut y);
                             y
                         });
