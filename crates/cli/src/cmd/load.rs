@@ -8,6 +8,7 @@ use std::sync::Arc;
 
 use anyhow::anyhow;
 use phantasis_runner::frame::Episode;
+use phantasis_runner::journal::{self, Journal};
 use phantasis_runner::mc::{self, McSettings};
 use phantasis_runner::planner::Workspace;
 use phantasis_runner::scenario::{Instance, Scenario};
@@ -55,6 +56,36 @@ pub fn shard(flag: Option<&str>, problems: &mut Vec<String>) -> Shard {
         Some(Err(e)) => {
             problems.push(format!("--shard: {e}"));
             Shard::WHOLE
+        }
+    }
+}
+
+/// The journal of a batch in `out` (created, with `out`): the one found there with its
+/// recorded rows when `resume` (a journal of another configuration is an error), else a new
+/// one. `--resume` with no journal starts afresh and says so on stderr.
+pub fn open_journal(
+    out: &Path,
+    header: &journal::Header,
+    scope: &journal::Scope<'_>,
+    resume: bool,
+) -> anyhow::Result<journal::Resumed> {
+    let resumed = if resume {
+        Journal::resume(out, header, scope).map_err(|e| anyhow!("--resume: {e}"))?
+    } else {
+        None
+    };
+    std::fs::create_dir_all(out)
+        .map_err(|e| anyhow!("--out {}: cannot be created: {e}", out.display()))?;
+    match resumed {
+        Some(found) => Ok(found),
+        None => {
+            if resume {
+                eprintln!(
+                    "phantasis: --resume: no journal in {}; starting afresh",
+                    out.display()
+                );
+            }
+            Ok((Journal::create(out, header)?, Vec::new()))
         }
     }
 }

@@ -24,7 +24,7 @@ use std::process::ExitCode;
 
 use anyhow::anyhow;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use phantasis_runner::journal::{self, Journal};
+use phantasis_runner::journal;
 use phantasis_runner::mc::{self, Control, McSettings, Outcome, RunRow, Selection, DEFAULT_RUNS};
 use phantasis_runner::model::Policy;
 use phantasis_runner::scenario::Scenario;
@@ -192,25 +192,8 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         base_seed: settings.base_seed,
         cells: 1,
     };
-    let resumed = if args.resume {
-        Journal::resume(out, &header, &scope).map_err(|e| anyhow!("--resume: {e}"))?
-    } else {
-        None
-    };
-    std::fs::create_dir_all(out)
-        .map_err(|e| anyhow!("--out {}: cannot be created: {e}", out.display()))?;
-    let (journal, recorded) = match resumed {
-        Some((journal, rows)) => (journal, rows.into_iter().map(|(_, r)| r).collect()),
-        None => {
-            if args.resume {
-                eprintln!(
-                    "phantasis: --resume: no journal in {}; starting afresh",
-                    out.display()
-                );
-            }
-            (Journal::create(out, &header)?, Vec::new())
-        }
-    };
+    let (journal, rows) = load::open_journal(out, &header, &scope, args.resume)?;
+    let recorded: Vec<_> = rows.into_iter().map(|(_, r)| r).collect();
 
     let stop = load::stop_flag()?;
     let total =

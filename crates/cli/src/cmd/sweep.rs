@@ -19,7 +19,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::anyhow;
-use phantasis_runner::journal::{self, Journal};
+use phantasis_runner::journal;
 use phantasis_runner::mc::{self, Control, RunRow};
 use phantasis_runner::model::Policy;
 use phantasis_runner::shard::{self, Manifest, RunConfig};
@@ -162,25 +162,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         base_seed: settings.base_seed,
         cells: settings.grid.cells().len(),
     };
-    let resumed = if args.resume {
-        Journal::resume(out, &header, &scope).map_err(|e| anyhow!("--resume: {e}"))?
-    } else {
-        None
-    };
-    std::fs::create_dir_all(out)
-        .map_err(|e| anyhow!("--out {}: cannot be created: {e}", out.display()))?;
-    let (journal, recorded) = match resumed {
-        Some(found) => found,
-        None => {
-            if args.resume {
-                eprintln!(
-                    "phantasis: --resume: no journal in {}; starting afresh",
-                    out.display()
-                );
-            }
-            (Journal::create(out, &header)?, Vec::new())
-        }
-    };
+    let (journal, recorded) = load::open_journal(out, &header, &scope, args.resume)?;
 
     let stop = load::stop_flag()?;
     let tick = || {};
