@@ -208,8 +208,7 @@ impl ActiveSet {
                 .enumerate()
                 .filter(|(r, _)| !self.work.contains(&Member::Row(*r)))
                 .map(|(r, row)| {
-                    let excess = row.lin.eval(x) - row.upper;
-                    let scale = 1.0 + row.lin.magnitude(x) + row.upper.abs();
+                    let (excess, scale) = row.excess(x);
                     (Member::Row(r), excess / scale)
                 });
             let cone_excess = cons
@@ -254,9 +253,8 @@ impl ActiveSet {
     fn members_active(&self, cons: &Constraints, x: &[f64]) -> bool {
         self.work.iter().all(|m| match *m {
             Member::Row(r) => {
-                let row = &cons.rows[r];
-                let gap = (row.lin.eval(x) - row.upper).abs();
-                gap <= FEAS_TOL * (1.0 + row.lin.magnitude(x) + row.upper.abs())
+                let (excess, scale) = cons.rows[r].excess(x);
+                excess.abs() <= FEAS_TOL * scale
             }
             Member::Cone(c) => {
                 let (g, scale) = cone_value(&cons.cones[c].parts, x);

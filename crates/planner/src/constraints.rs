@@ -107,6 +107,17 @@ pub(crate) fn stop_bound(object: &ObjectPrediction, i: usize, params: &PlannerPa
         .fold(f64::INFINITY, f64::min)
 }
 
+impl Row {
+    /// `lin(x) - upper` (positive when violated) and the scale of its relative tolerance,
+    /// `1 + |terms of lin at x| + |upper|`.
+    pub fn excess(&self, x: &[f64]) -> (f64, f64) {
+        (
+            self.lin.eval(x) - self.upper,
+            1.0 + self.lin.magnitude(x) + self.upper.abs(),
+        )
+    }
+}
+
 impl Constraints {
     /// Empties both lists, keeping their memory.
     pub fn clear(&mut self) {
@@ -272,58 +283,50 @@ impl Constraints {
     /// [`Frame::full_brake`]: crate::grid::Frame::full_brake
     pub fn infeasibility(&self, brake: &[f64], names: &[&str]) -> Option<String> {
         let monotone = |kind: Kind| matches!(kind, Kind::SpeedMax | Kind::Gap(_) | Kind::PlanZ(_));
-        self.violation(brake, names)?;
-        for row in &self.rows {
-            let excess = row.lin.eval(brake) - row.upper;
-            let scale = 1.0 + row.lin.magnitude(brake) + row.upper.abs();
-            if excess > CHECK_TOL * scale && monotone(row.kind) {
-                let (branch, i) = row.at;
-                return Some(format!(
-                    "infeasible: even a full brake at a_min violates {:?} at index {i} of branch {} by {excess:.3e}",
-                    row.kind, names[branch]
-                ));
-            }
-        }
-        for cone in &self.cones {
-            let [t, u1, u2] = cone.parts.map(|p| p.eval(brake));
-            let excess = u1.hypot(u2) - t;
-            let scale = 1.0 + t.abs() + u1.hypot(u2);
-            if excess > CHECK_TOL * scale {
-                return Some(format!(
-                    "infeasible: even a full brake at a_min violates {:?} at index {} by {excess:.3e}",
-                    cone.kind, cone.index
-                ));
-            }
-        }
-        None
+        self.exceeded(brake, names)
+            .find(|&(kind, excess, _)| !excess.is_nan() && kind.is_none_or(monotone))
+            .map(|(_, excess, what)| {
+                format!("infeasible: even a full brake at a_min violates {what} by {excess:.3e}")
+            })
     }
 
     /// The first row or cone violated at x by more than [`CHECK_TOL`] relative to the
     /// magnitude of its terms, described in words.
     pub fn violation(&self, x: &[f64], names: &[&str]) -> Option<String> {
-        for row in &self.rows {
-            let excess = row.lin.eval(x) - row.upper;
-            let scale = 1.0 + row.lin.magnitude(x) + row.upper.abs();
-            if excess.is_nan() || excess > CHECK_TOL * scale {
+        self.exceeded(x, names)
+            .next()
+            .map(|(_, excess, what)| format!("solution violates {what} by {excess:.3e}"))
+    }
+
+    /// Every row, then every cone, that `x` exceeds by more than [`CHECK_TOL`] relative to
+    /// the magnitude of its terms (or where the excess is not a number), in order: the row's
+    /// kind (`None` for a cone), the excess, and where it is in words.
+    fn exceeded<'a>(
+        &'a self,
+        x: &'a [f64],
+        names: &'a [&'a str],
+    ) -> impl Iterator<Item = (Option<Kind>, f64, String)> + 'a {
+        let rows = self.rows.iter().filter_map(move |row| {
+            let (excess, scale) = row.excess(x);
+            (excess.is_nan() || excess > CHECK_TOL * scale).then(|| {
                 let (branch, i) = row.at;
-                return Some(format!(
-                    "solution violates {:?} at index {i} of branch {} by {excess:.3e}",
-                    row.kind, names[branch]
-                ));
-            }
-        }
-        for cone in &self.cones {
+                let what = format!("{:?} at index {i} of branch {}", row.kind, names[branch]);
+                (Some(row.kind), excess, what)
+            })
+        });
+        let cones = self.cones.iter().filter_map(move |cone| {
             let [t, u1, u2] = cone.parts.map(|p| p.eval(x));
             let excess = u1.hypot(u2) - t;
             let scale = 1.0 + t.abs() + u1.hypot(u2);
-            if excess.is_nan() || excess > CHECK_TOL * scale {
-                return Some(format!(
-                    "solution violates {:?} at index {} by {excess:.3e}",
-                    cone.kind, cone.index
-                ));
-            }
-        }
-        None
+            (excess.is_nan() || excess > CHECK_TOL * scale).then(|| {
+                (
+                    None,
+                    excess,
+                    format!("{:?} at index {}", cone.kind, cone.index),
+                )
+            })
+        });
+        rows.chain(cones)
     }
 }
 

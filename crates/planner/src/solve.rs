@@ -26,7 +26,7 @@ use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, S
 use phantasis_model::{PlanRequest, PlanResult, Policy};
 
 use crate::active::{ActiveSet, Objective};
-use crate::constraints::{Constraints, Kind, Row};
+use crate::constraints::{Constraints, Kind};
 use crate::cost::{self, branch_cost, Pattern, Residual};
 use crate::grid::{derivatives, Frame, Layout};
 use crate::policies::{self, plan_z, Setup};
@@ -57,14 +57,6 @@ fn screen_margin(kind: Kind) -> f64 {
         Kind::Gap(_) => 1.0,
         Kind::PlanZ(_) | Kind::Trust => 0.5,
     }
-}
-
-/// `upper - lin(x)` of a row and the scale of its relative tolerance.
-fn slack(row: &Row, x: &[f64]) -> (f64, f64) {
-    (
-        row.upper - row.lin.eval(x),
-        1.0 + row.lin.magnitude(x) + row.upper.abs(),
-    )
 }
 
 /// Which clarabel settings a solve uses.
@@ -333,7 +325,7 @@ impl Workspace {
             s.cons
                 .rows
                 .iter()
-                .map(|row| slack(row, reference).0 < screen_margin(row.kind)),
+                .map(|row| -row.excess(reference).0 < screen_margin(row.kind)),
         );
     }
 
@@ -346,15 +338,15 @@ impl Workspace {
             if *on {
                 continue;
             }
-            let (slack, scale) = slack(row, &s.x);
-            if slack.is_nan() || -slack > SCREEN_TOL * scale {
+            let (excess, scale) = row.excess(&s.x);
+            if excess.is_nan() || excess > SCREEN_TOL * scale {
                 violated = true;
                 *on = true;
             }
         }
         if violated {
             for (row, on) in s.cons.rows.iter().zip(&mut s.selected) {
-                if !*on && slack(row, &s.x).0 < screen_margin(row.kind) {
+                if !*on && -row.excess(&s.x).0 < screen_margin(row.kind) {
                     *on = true;
                 }
             }
