@@ -3,30 +3,14 @@
 //! of these seeds and, against drivers who yield, crosses no later than the plan that always
 //! yields (B) on average.
 
-use std::path::Path;
+mod common;
 
 use phantasis_runner::model::LateralMotion;
-use phantasis_runner::planner::Workspace;
-use phantasis_runner::scenario::Scenario;
-use phantasis_runner::{draw_instance, episode, metrics, model::Policy, Driver};
-
-fn run(s: &Scenario, policy: Policy, seed: u64) -> metrics::Metrics {
-    let instance = draw_instance(s, seed);
-    let record = episode(
-        &instance,
-        Driver::Planner(policy),
-        seed,
-        &mut Workspace::default(),
-    )
-    .expect("episode runs");
-    metrics::compute(&record)
-}
+use phantasis_runner::{draw_instance, model::Policy};
 
 #[test]
 fn c_reads_the_intention_a_ignores_it_b_always_waits() {
-    let path =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/unprotected_crossing.toml");
-    let s = Scenario::load(&path).expect("unprotected_crossing validates");
+    let s = common::scenario("unprotected_crossing");
     let (mut a_collided, mut yielders) = (0, 0);
     let (mut b_time, mut c_time) = (0.0, 0.0);
     for seed in 0..24 {
@@ -35,12 +19,12 @@ fn c_reads_the_intention_a_ignores_it_b_always_waits() {
             instance.objects.last().map(|o| &o.lateral),
             Some(LateralMotion::Cross { decel_mps2, .. }) if *decel_mps2 > 0.0
         );
-        let a = run(&s, Policy::A, seed);
-        let c = run(&s, Policy::C, seed);
+        let a = common::closed_loop(&s, Policy::A, seed);
+        let c = common::closed_loop(&s, Policy::C, seed);
         assert!(!c.collision, "seed {seed}: C collided");
         a_collided += usize::from(a.collision);
         if yields {
-            let b = run(&s, Policy::B, seed);
+            let b = common::closed_loop(&s, Policy::B, seed);
             yielders += 1;
             b_time += b.time_to_cross.expect("a crossing");
             c_time += c.time_to_cross.expect("a crossing");

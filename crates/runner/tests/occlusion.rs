@@ -3,28 +3,13 @@
 //! full brake before the conflict zone possible for the hypothetical car (C) collides on
 //! none of them, and crosses later than A where A got through.
 
-use std::path::Path;
+mod common;
 
-use phantasis_runner::planner::Workspace;
 use phantasis_runner::scenario::Scenario;
-use phantasis_runner::{draw_instance, episode, metrics, model::Policy, Driver};
+use phantasis_runner::{draw_instance, model::Policy};
 
 fn scenario() -> Scenario {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../scenarios/variants/occluded_intersection_uncompliant.toml");
-    Scenario::load(&path).expect("occluded_intersection_uncompliant validates")
-}
-
-fn run(s: &Scenario, policy: Policy, seed: u64) -> metrics::Metrics {
-    let instance = draw_instance(s, seed);
-    let record = episode(
-        &instance,
-        Driver::Planner(policy),
-        seed,
-        &mut Workspace::default(),
-    )
-    .expect("episode runs");
-    metrics::compute(&record)
+    common::scenario("variants/occluded_intersection_uncompliant")
 }
 
 #[test]
@@ -34,8 +19,8 @@ fn c_does_not_collide_with_an_uncompliant_hidden_car_where_a_does() {
     for seed in 0..16 {
         let instance = draw_instance(&s, seed);
         assert!(instance.suspect.real, "the variant always has the car");
-        let a = run(&s, Policy::A, seed);
-        let c = run(&s, Policy::C, seed);
+        let a = common::closed_loop(&s, Policy::A, seed);
+        let c = common::closed_loop(&s, Policy::C, seed);
         assert!(!c.collision, "seed {seed}: C collided");
         // C waited where it could not see: it crosses later than A.
         let (ta, tc) = (
@@ -53,7 +38,6 @@ fn c_does_not_collide_with_an_uncompliant_hidden_car_where_a_does() {
 
 #[test]
 fn scenarios_without_crossings_report_no_time_to_cross() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/phantom_ahead.toml");
-    let s = Scenario::load(&path).expect("phantom_ahead validates");
-    assert_eq!(run(&s, Policy::C, 1).time_to_cross, None);
+    let s = common::scenario("phantom_ahead");
+    assert_eq!(common::closed_loop(&s, Policy::C, 1).time_to_cross, None);
 }

@@ -4,27 +4,13 @@
 //! against a real object that appears close, C does not collide and keeps a larger gap than
 //! A.
 
-use std::path::Path;
+mod common;
 
-use phantasis_runner::planner::Workspace;
 use phantasis_runner::scenario::Scenario;
-use phantasis_runner::{draw_instance, episode, metrics, model::Policy, Driver};
+use phantasis_runner::{draw_instance, model::Policy};
 
 fn scenario() -> Scenario {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/phantom_ahead.toml");
-    Scenario::load(&path).expect("phantom_ahead validates")
-}
-
-fn run(s: &Scenario, policy: Policy, seed: u64) -> metrics::Metrics {
-    let instance = draw_instance(s, seed);
-    let record = episode(
-        &instance,
-        Driver::Planner(policy),
-        seed,
-        &mut Workspace::default(),
-    )
-    .expect("episode runs");
-    metrics::compute(&record)
+    common::scenario("phantom_ahead")
 }
 
 /// The first `count` seeds from 0 whose instance satisfies `keep`.
@@ -48,7 +34,7 @@ fn against_a_phantom_c_brakes_and_loses_time_between_a_and_b() {
     for seed in &phantom_seeds {
         let mut lost = [0.0; 3];
         for (k, policy) in [Policy::A, Policy::B, Policy::C].into_iter().enumerate() {
-            let m = run(&s, policy, *seed);
+            let m = common::closed_loop(&s, policy, *seed);
             assert!(!m.suspect_real);
             sum[k][0] += m.max_decel;
             sum[k][1] += m.time_lost;
@@ -98,12 +84,12 @@ fn against_a_real_object_close_ahead_c_does_not_collide_and_keeps_more_gap_than_
     for seed in &close {
         // Closer than the full brake reaches (plan Z from the first detection), no policy can
         // avoid the object; treating it as real from the start (B) is the oracle for that.
-        if run(&s, Policy::B, *seed).collision {
+        if common::closed_loop(&s, Policy::B, *seed).collision {
             continue;
         }
         compared += 1;
-        let a = run(&s, Policy::A, *seed);
-        let c = run(&s, Policy::C, *seed);
+        let a = common::closed_loop(&s, Policy::A, *seed);
+        let c = common::closed_loop(&s, Policy::C, *seed);
         eprintln!(
             "real seed {seed}: A collision {} gap {:.2}; C collision {} gap {:.2}",
             a.collision, a.min_gap, c.collision, c.min_gap

@@ -228,20 +228,7 @@ mod tests {
     use crate::visibility::line_of_sight;
     use phantasis_model::{OrientedBox, SensorPose, Side};
 
-    /// A straight path along +x: path and plane coordinates coincide.
-    struct Straight;
-
-    impl PathFrame for Straight {
-        fn to_path(&self, x: f64, y: f64) -> (f64, f64) {
-            (x, y)
-        }
-        fn heading_at(&self, _s: f64) -> f64 {
-            0.0
-        }
-        fn to_plane(&self, s: f64, d: f64) -> (f64, f64) {
-            (s, d)
-        }
-    }
+    use crate::test_support::Straight;
 
     /// The cross street: centre line at s = 61.75 m, 3.5 m wide (zone [60, 63.5]), traffic
     /// from the left at 10 m/s. A building x in [40, 57], y in [4, 30] on the near left.

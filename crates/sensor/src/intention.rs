@@ -172,19 +172,7 @@ mod tests {
     use super::*;
     use phantasis_model::{Origin, Side};
 
-    struct Straight;
-
-    impl PathFrame for Straight {
-        fn to_path(&self, x: f64, y: f64) -> (f64, f64) {
-            (x, y)
-        }
-        fn heading_at(&self, _s: f64) -> f64 {
-            0.0
-        }
-        fn to_plane(&self, s: f64, d: f64) -> (f64, f64) {
-            (s, d)
-        }
-    }
+    use crate::test_support::Straight;
 
     fn track(y: f64, toward: f64) -> Track {
         Track {

@@ -71,3 +71,24 @@ pub use intention::IntentionFilter;
 pub use phantasis_model::{Detection, Origin, SensorPose, Track, TruthObject};
 pub use predict::predict_objects;
 pub use tracker::Tracker;
+
+/// What the unit tests of several modules share.
+#[cfg(test)]
+mod test_support {
+    use phantasis_model::PathFrame;
+
+    /// A straight path along +x: path and plane coordinates coincide.
+    pub struct Straight;
+
+    impl PathFrame for Straight {
+        fn to_path(&self, x: f64, y: f64) -> (f64, f64) {
+            (x, y)
+        }
+        fn heading_at(&self, _s: f64) -> f64 {
+            0.0
+        }
+        fn to_plane(&self, s: f64, d: f64) -> (f64, f64) {
+            (s, d)
+        }
+    }
+}

@@ -1,5 +1,6 @@
-//! What the Monte Carlo tests share: the shipped scenarios, a fast stand-in for the per-run
-//! function whose metrics are a closed form of (plan, run index), and a directory reader.
+//! What the runner's tests share: the shipped scenarios, one closed-loop episode's metrics,
+//! a fast stand-in for the per-run function whose metrics are a closed form of (plan, run
+//! index), and a directory reader.
 
 #![allow(dead_code)]
 
@@ -19,6 +20,19 @@ pub fn scenario(name: &str) -> Scenario {
         .join("../../scenarios")
         .join(format!("{name}.toml"));
     Scenario::load(&path).expect("shipped scenario validates")
+}
+
+/// The metrics of one closed-loop episode of `s` at `seed` driven by `policy`.
+pub fn closed_loop(s: &Scenario, policy: Policy, seed: u64) -> Metrics {
+    let instance = phantasis_runner::draw_instance(s, seed);
+    let record = phantasis_runner::episode(
+        &instance,
+        phantasis_runner::Driver::Planner(policy),
+        seed,
+        &mut phantasis_runner::planner::Workspace::default(),
+    )
+    .expect("episode runs");
+    phantasis_runner::metrics::compute(&record)
 }
 
 /// Metrics as a closed form of (plan, run index).
