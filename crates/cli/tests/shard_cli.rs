@@ -8,7 +8,7 @@
 use std::collections::BTreeMap;
 use std::os::unix::process::ExitStatusExt;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 fn phantasis(args: &[&str]) -> Output {
@@ -55,6 +55,29 @@ fn assert_same(a: &Path, b: &Path) {
     for (name, bytes) in &fa {
         assert!(bytes == &fb[name], "{} differs", name.display());
     }
+}
+
+/// The binary started with `args` (output in `out`), once its journal holds a flushed run
+/// (more than its two header lines); the run must still be going then.
+fn spawn_until_journaled(args: &[String], out: &Path) -> (Child, PathBuf) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_phantasis"))
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("spawns");
+    let journal = out.join("runs.partial.csv");
+    let started = Instant::now();
+    while std::fs::read_to_string(&journal).map_or(0, |t| t.lines().count()) <= 2 {
+        assert!(
+            child.try_wait().expect("waits").is_none(),
+            "the run ended before its journal was flushed"
+        );
+        assert!(started.elapsed() < Duration::from_secs(120), "no flush");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    (child, journal)
 }
 
 #[test]
@@ -164,27 +187,7 @@ fn a_run_killed_with_sigkill_resumes_to_the_uninterrupted_files() {
     );
 
     let killed = root.path().join("killed");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_phantasis"))
-        .args(with_out(&killed, &[]))
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("spawns");
-    let journal = killed.join("runs.partial.csv");
-    let started = Instant::now();
-    loop {
-        let lines = std::fs::read_to_string(&journal).map_or(0, |t| t.lines().count());
-        if lines > 2 {
-            break;
-        }
-        assert!(
-            child.try_wait().expect("waits").is_none(),
-            "the run ended before its journal was flushed"
-        );
-        assert!(started.elapsed() < Duration::from_secs(120), "no flush");
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    let (mut child, journal) = spawn_until_journaled(&with_out(&killed, &[]), &killed);
     child.kill().expect("SIGKILL");
     let status = child.wait().expect("waits");
     assert_eq!(status.signal(), Some(9), "{status:?}");
@@ -252,20 +255,7 @@ fn a_sweep_stopped_by_sigterm_resumes_to_the_uninterrupted_files() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 
     let stopped = root.path().join("stopped");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_phantasis"))
-        .args(with_out(&stopped, &[]))
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("spawns");
-    let journal = stopped.join("runs.partial.csv");
-    let started = Instant::now();
-    while std::fs::read_to_string(&journal).map_or(0, |t| t.lines().count()) <= 2 {
-        assert!(child.try_wait().expect("waits").is_none(), "ended too soon");
-        assert!(started.elapsed() < Duration::from_secs(120), "no flush");
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    let (mut child, journal) = spawn_until_journaled(&with_out(&stopped, &[]), &stopped);
     // What a Slurm time limit sends.
     let term = Command::new("kill")
         .args(["-TERM", &child.id().to_string()])
