@@ -45,8 +45,14 @@ impl Numbers {
     }
 }
 
-/// Runs every check of a parsed file.
-pub(crate) fn check_file(file: &FileSpec, random: &[RandomEntry], report: &mut Report<'_>) {
+/// Runs every check of a parsed file; the `[random]` entries of `pinned` draw fields an
+/// override fixed, which are checked as their fixed values.
+pub(crate) fn check_file(
+    file: &FileSpec,
+    random: &[RandomEntry],
+    pinned: &[String],
+    report: &mut Report<'_>,
+) {
     check_name(file, report);
     let mut values = BTreeMap::new();
     let mut scratch = file.clone();
@@ -60,12 +66,13 @@ pub(crate) fn check_file(file: &FileSpec, random: &[RandomEntry], report: &mut R
             }
         }
     });
-    let supports = check_random(file, random, report);
+    let supports = check_random(file, random, pinned, report);
     let numbers = Numbers { values, supports };
     check_rates(file.sensor.rates(), "sensor", report);
     if let Some(r) = file.tracker.assumed_rates {
         check_rates(r, "tracker.assumed_rates", report);
     }
+    check_informative(file, &numbers, report);
     check_time_grid(&numbers, report);
     check_speeds(file, &numbers, report);
     check_vehicle(&numbers, report);
@@ -93,11 +100,16 @@ fn check_name(file: &FileSpec, report: &mut Report<'_>) {
 fn check_random(
     file: &FileSpec,
     random: &[RandomEntry],
+    pinned: &[String],
     report: &mut Report<'_>,
 ) -> BTreeMap<String, (f64, f64)> {
     let mut supports = BTreeMap::new();
     for entry in random {
         let Some(dist) = &entry.dist else { continue };
+        if pinned.contains(&entry.key) {
+            // The file as written passed this check; the draw is discarded.
+            continue;
+        }
         let shown = format!("random.\"{}\"", entry.key);
         if report.failed.contains(table_of(&entry.key)) {
             continue;
@@ -152,6 +164,38 @@ fn check_rates(rates: DetectorRates, at: &str, report: &mut Report<'_>) {
             report.field(&[], &format!("{at}.{name}"), message);
         }
     }
+}
+
+/// The rates the existence filter uses (the assumed ones, else the sensor's) let it update:
+/// with `tp = fp = 0` a detection is impossible under both hypotheses, with `tp = fp = 1` a
+/// miss, and the filter could never move.
+fn check_informative(file: &FileSpec, numbers: &Numbers, report: &mut Report<'_>) {
+    let at = if file.tracker.assumed_rates.is_some() {
+        "tracker.assumed_rates"
+    } else {
+        "sensor"
+    };
+    let (Some(tp), Some(fp)) = (
+        numbers.get(&format!("{at}.tp")),
+        numbers.get(&format!("{at}.fp")),
+    ) else {
+        return;
+    };
+    if tp.drawn || fp.drawn || tp.lo != fp.lo || !(tp.lo == 0.0 || tp.lo == 1.0) {
+        return;
+    }
+    let what = if tp.lo == 0.0 {
+        "a detection"
+    } else {
+        "a miss"
+    };
+    let message = format!(
+        "= {} with {at}.tp = {}: {what} is impossible under both hypotheses, so the \
+         existence filter cannot update",
+        fmt_num(fp.lo),
+        fmt_num(tp.lo)
+    );
+    report.field(&["tracker", "sensor"], &format!("{at}.fp"), message);
 }
 
 /// dt divides the sensor cycle, the cycle divides the replanning period `pin · ts`, the

@@ -95,6 +95,7 @@ mod check;
 mod error;
 mod fields;
 mod locate;
+mod overrides;
 mod parse;
 mod random;
 mod spec;
@@ -110,19 +111,33 @@ use rand::Rng;
 use serde::Serialize;
 
 pub use error::{Problem, ScenarioError};
+pub use overrides::{canonical_path, paths_overlap, set_flags, split_list, Override, Overrides};
 pub use random::{Distribution, MIN_NORMAL_MASS};
 
 use crate::random::Sampler;
 use crate::spec::FileSpec;
 
-/// A validated scenario file, ready to produce instances.
+/// A validated scenario file (with its overrides), ready to produce instances.
 #[derive(Debug, Clone)]
 pub struct Scenario {
     origin: String,
+    written: String,
     text: String,
+    overrides: Overrides,
     file: FileSpec,
     random: Vec<(String, Distribution)>,
     samplers: Vec<Sampler>,
+    draws: Vec<Draw>,
+}
+
+/// What one `[random]` entry does in a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Draw {
+    /// Its draw is the field's value.
+    Drawn,
+    /// An override fixed the field (to this value; `None` when the field is gone): the draw
+    /// is made and discarded, so the other draws of the run stay as they are.
+    Fixed(Option<f64>),
 }
 
 /// Ground truth about the run's suspect object.
@@ -189,14 +204,20 @@ pub struct Instance {
     /// Intention estimate of crossing vehicles and the selection rule (`[intention]`;
     /// `None`: a crossing vehicle is an ordinary track).
     pub intention: Option<IntentionSettings>,
-    /// The `[random]` draws of this instance, `(field path, value)` sorted by path; empty for
-    /// the nominal instance.
+    /// The `[random]` draws of this instance, `(field path, value)` sorted by path (a field
+    /// an override fixed with its fixed value); empty for the nominal instance.
     pub drawn: Vec<(String, f64)>,
 }
 
 impl Scenario {
     /// Reads and validates a scenario file. The path is named in every problem as given.
     pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+        Self::load_with(path, &Overrides::none())
+    }
+
+    /// Reads a scenario file, applies `overrides` and validates the result (see
+    /// [`Scenario::parse_with`]).
+    pub fn load_with(path: &Path, overrides: &Overrides) -> Result<Scenario, ScenarioError> {
         let origin = path.display().to_string();
         let bytes = std::fs::read(path)
             .map_err(|e| ScenarioError::whole_file(&origin, format!("cannot be read: {e}")))?;
@@ -211,11 +232,79 @@ impl Scenario {
                 format!("is not UTF-8 text (invalid byte at offset {at})"),
             )
         })?;
-        Self::parse(&text, &origin)
+        Self::parse_with(&text, &origin, overrides)
     }
 
     /// Parses and validates the text of a scenario file; `origin` names it in problems.
     pub fn parse(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
+        Self::parse_with(text, origin, &Overrides::none())
+    }
+
+    /// Parses and validates the text of a scenario file with `overrides` applied: the file
+    /// is checked as written, then each override is written into the parsed document and
+    /// the effective document is checked as a whole file is. A problem of an overridden
+    /// field is named by its override (`--set sensor.tp=1.3: sensor.tp = 1.3 is outside
+    /// [0, 1]`); a problem of another field that only the overrides cause keeps its place in
+    /// the file and names the overrides (`... (with --set planner.v_max=5)`).
+    ///
+    /// An override of a field that `[random]` draws fixes the field: the draw is still made
+    /// (and discarded), so every other draw of a run stays the one it is without the
+    /// override, and the run's records show the fixed value as its draw.
+    pub fn parse_with(
+        text: &str,
+        origin: &str,
+        overrides: &Overrides,
+    ) -> Result<Scenario, ScenarioError> {
+        let written = Self::parse_effective(text, origin, &[])?;
+        if overrides.is_empty() {
+            return Ok(written);
+        }
+        let effective = overrides.apply(text).map_err(|problems| ScenarioError {
+            problems: problems
+                .into_iter()
+                .map(|(o, message)| Problem {
+                    file: o.label().to_string(),
+                    line: None,
+                    col: None,
+                    field: String::new(),
+                    message,
+                })
+                .collect(),
+        })?;
+        let pinned: Vec<String> = written
+            .random
+            .iter()
+            .map(|(key, _)| key.clone())
+            .filter(|key| {
+                overrides.iter().any(|o| {
+                    key.strip_prefix(o.path())
+                        .is_some_and(|rest| rest.is_empty() || rest.starts_with(['.', '[']))
+                })
+            })
+            .collect();
+        let mut scenario = Self::parse_effective(&effective, origin, &pinned)
+            .map_err(|e| overrides::relabel(e, text, overrides))?;
+        scenario.written = text.to_string();
+        scenario.overrides = overrides.clone();
+        Ok(scenario)
+    }
+
+    /// The scenario of the same file with `more` overrides besides its own.
+    pub fn with(&self, more: &[Override]) -> Result<Scenario, ScenarioError> {
+        let all = self
+            .overrides
+            .with(more)
+            .map_err(|p| ScenarioError { problems: vec![p] })?;
+        Self::parse_with(&self.written, &self.origin, &all)
+    }
+
+    /// Parses and validates `text`, the effective text of a file; the `[random]` entries of
+    /// `pinned` draw fields an override fixed.
+    fn parse_effective(
+        text: &str,
+        origin: &str,
+        pinned: &[String],
+    ) -> Result<Scenario, ScenarioError> {
         let doc = toml_edit::ImDocument::parse(text.to_string()).map_err(|e| {
             let (line, col) = locate::line_col(text, e.span().map_or(0, |s| s.start));
             let message = e.message().trim().replace('\n', "; ");
@@ -238,12 +327,18 @@ impl Scenario {
         };
         let file = parse::read_tables(&doc, &mut report);
         let entries = parse::read_random(&doc, &mut report);
-        check::check_file(&file, &entries, &mut report);
+        check::check_file(&file, &entries, pinned, &mut report);
 
         let mut random = Vec::new();
         let mut samplers = Vec::new();
+        let mut draws = Vec::new();
         for entry in entries {
             if let Some(dist) = entry.dist {
+                draws.push(if pinned.contains(&entry.key) {
+                    Draw::Fixed(fields::lookup(&file, &entry.key).and_then(|(_, v)| v))
+                } else {
+                    Draw::Drawn
+                });
                 match Sampler::new(&dist) {
                     Some(s) => samplers.push(s),
                     // Already reported as the distribution's own problem.
@@ -267,10 +362,13 @@ impl Scenario {
         }
         Ok(Scenario {
             origin: origin.to_string(),
+            written: text.to_string(),
             text: text.to_string(),
+            overrides: Overrides::none(),
             file,
             random,
             samplers,
+            draws,
         })
     }
 
@@ -289,12 +387,19 @@ impl Scenario {
         &self.origin
     }
 
-    /// The text of the file.
+    /// The effective text: the file as written, or with its overrides applied and named in
+    /// a closing comment.
     pub fn source_text(&self) -> &str {
         &self.text
     }
 
-    /// A stable hash of the file's bytes: 64-bit FNV-1a, 16 lowercase hex digits.
+    /// The overrides applied to the file (none for a file as written).
+    pub fn overrides(&self) -> &Overrides {
+        &self.overrides
+    }
+
+    /// A stable hash of the effective text's bytes (the file's, when nothing is
+    /// overridden): 64-bit FNV-1a, 16 lowercase hex digits.
     pub fn content_hash(&self) -> String {
         format!("{:016x}", fnv1a64(self.text.as_bytes()))
     }
@@ -316,14 +421,21 @@ impl Scenario {
     }
 
     /// A random instance: the `[random]` numbers drawn in key order, then the suspect drawn
-    /// real with probability `p_real`. The same RNG state gives the same instance.
+    /// real with probability `p_real`. The same RNG state gives the same instance. A field an
+    /// override fixed keeps its value (its draw is discarded) and is listed with it.
     pub fn draw<R: Rng + ?Sized>(&self, rng: &mut R) -> Instance {
         let mut file = self.file.clone();
         let mut drawn = Vec::with_capacity(self.random.len());
-        for ((key, _), sampler) in self.random.iter().zip(&self.samplers) {
+        for (((key, _), sampler), draw) in self.random.iter().zip(&self.samplers).zip(&self.draws) {
             let value = sampler.sample(rng);
-            fields::assign(&mut file, key, value);
-            drawn.push((key.clone(), value));
+            match draw {
+                Draw::Drawn => {
+                    fields::assign(&mut file, key, value);
+                    drawn.push((key.clone(), value));
+                }
+                Draw::Fixed(Some(fixed)) => drawn.push((key.clone(), *fixed)),
+                Draw::Fixed(None) => {}
+            }
         }
         let real = rng.random::<f64>() < file.suspect.p_real;
         build(&file, real, drawn)
