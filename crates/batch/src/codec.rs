@@ -1,17 +1,24 @@
-//! The row schema: one run row as `runs.csv`, the journal and a sweep shard's
-//! `sweep_runs.csv` hold it, written and read with serde and the csv crate, field by column
-//! name. The metric columns are those of the metric table ([`Metric::ALL`]).
+//! The row schema: one run row as `runs.csv`, the journal and a sweep's `runs.csv` and
+//! `sweep_runs.csv` hold it, written with the csv crate and read with serde, field by column
+//! name. The metric columns are those of the metric table ([`Metric::ALL`]); the draw
+//! columns, one per field path that a scenario of the batch draws from `[random]`, and a
+//! sweep's axis columns are the batch's [`Schema`].
 //!
 //! Columns of `runs.csv` ([`Layout::Runs`]): `scenario`, `plan`, `run`, `seed`,
-//! `suspect_real`, `status`, one column per metric, `error`. The journal and `sweep_runs.csv`
-//! ([`Layout::Journal`]) add `cell` first (the sweep cell's index in grid order, 0 for `mc`)
-//! and the two solve times of `timing.csv` last, and keep an error message verbatim (CSV
-//! quoting keeps its line breaks), where `runs.csv` writes it on one line.
+//! `suspect_real`, `status`, one `random.<path>` column per draw, one column per metric,
+//! `set`, `error`. A sweep's `runs.csv` ([`Layout::SweepRuns`]) starts with `cell` (the
+//! cell's index in grid order) and one column per axis (the cell's value, by the axis's
+//! path). The journal and `sweep_runs.csv` ([`Layout::Journal`]) start with `cell`, leave
+//! out `set` (the configuration they belong to has it) and add the two solve times of
+//! `timing.csv` last, and keep an error message verbatim (CSV quoting keeps its line
+//! breaks), where `runs.csv` writes it on one line.
 //!
 //! Text of a field: a flag is `true` / `false`, a number Rust's shortest round-trip text
 //! ([`fmt_f64`]: reading it back gives the same bits; `inf` for an infinite one), a count an
 //! integer; a value that does not exist (a metric of a failed run, a number the run does not
-//! have, an unknown ground truth) is an empty field.
+//! have, a draw of another scenario, an unknown ground truth) is an empty field. `set` is the
+//! run's `--set` flags, shell-quoted ([`phantasis_scenario::set_flags`]): `phantasis run FILE
+//! --plan P --seed SEED` followed by it reproduces the row.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -19,8 +26,7 @@ use std::path::Path;
 use csv::StringRecord;
 use phantasis_model::Policy;
 use phantasis_runner::metrics::Metrics;
-use serde::ser::{SerializeStruct, Serializer};
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Serialize, Serializer};
 
 use crate::error::BatchError;
 use crate::format::{fmt_f64, fmt_opt};
@@ -30,13 +36,28 @@ use crate::row::{Outcome, RunRow};
 /// Which file a row is written to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Layout {
-    /// `runs.csv`.
+    /// `runs.csv` of `mc`.
     Runs,
+    /// `runs.csv` of a sweep: with the cell and its values.
+    SweepRuns,
     /// The journal and `sweep_runs.csv`: with the cell and the solve times.
     Journal,
 }
 
-/// The columns before the metrics.
+/// The columns of a batch's rows beyond the fixed ones.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct Schema {
+    /// Every field path a scenario of the batch draws, sorted: a column `random.<path>`
+    /// each.
+    pub draws: Vec<String>,
+    /// The axis paths of a sweep, in grid order: a column each in a sweep's `runs.csv`.
+    pub axes: Vec<String>,
+}
+
+/// The start of a draw column's name.
+pub const DRAW_PREFIX: &str = "random.";
+
+/// The columns before the draws and metrics.
 const KEY_COLUMNS: [&str; 6] = ["scenario", "plan", "run", "seed", "suspect_real", "status"];
 
 /// The solve-time columns of `timing.csv` and the journal.
@@ -52,17 +73,24 @@ pub const TIMING_COLUMNS: [&str; 6] = [
     "solve_us_max",
 ];
 
-/// The column names of `layout`, in order.
-pub fn columns(layout: Layout) -> Vec<&'static str> {
-    let mut columns = Vec::new();
-    if layout == Layout::Journal {
-        columns.push("cell");
+/// The column names of `layout` with `schema`, in order.
+pub fn columns(layout: Layout, schema: &Schema) -> Vec<String> {
+    let mut columns: Vec<String> = Vec::new();
+    if layout != Layout::Runs {
+        columns.push("cell".into());
     }
-    columns.extend(KEY_COLUMNS);
-    columns.extend(Metric::ALL.map(Metric::name));
-    columns.push("error");
+    if layout == Layout::SweepRuns {
+        columns.extend(schema.axes.iter().cloned());
+    }
+    columns.extend(KEY_COLUMNS.map(String::from));
+    columns.extend(schema.draws.iter().map(|d| format!("{DRAW_PREFIX}{d}")));
+    columns.extend(Metric::ALL.map(|m| m.name().to_string()));
+    if layout != Layout::Journal {
+        columns.push("set".into());
+    }
+    columns.push("error".into());
     if layout == Layout::Journal {
-        columns.extend(SOLVE_COLUMNS);
+        columns.extend(SOLVE_COLUMNS.map(String::from));
     }
     columns
 }
@@ -74,6 +102,7 @@ fn text(metric: Metric, m: &Metrics) -> String {
         Access::Number { get, .. } => fmt_f64(get(m)),
         Access::Count { get, .. } => get(m).to_string(),
         Access::Optional { get, .. } => fmt_opt(get(m)),
+        Access::OptionalFlag { get, .. } => get(m).map_or(String::new(), |b| b.to_string()),
     }
 }
 
@@ -83,58 +112,85 @@ fn read(metric: Metric, text: &str, m: &mut Metrics) -> Result<(), ()> {
         Access::Flag { set, .. } => set(m, text.parse().map_err(|_| ())?),
         Access::Number { set, .. } => set(m, text.parse().map_err(|_| ())?),
         Access::Count { set, .. } => set(m, text.parse().map_err(|_| ())?),
-        Access::Optional { set, .. } => set(
-            m,
-            match text {
-                "" => None,
-                t => Some(t.parse().map_err(|_| ())?),
-            },
-        ),
+        Access::Optional { set, .. } => set(m, optional(text)?),
+        Access::OptionalFlag { set, .. } => set(m, optional(text)?),
     }
     Ok(())
 }
 
-/// One row as a line of a file of `layout`; `cell` is written in the journal layout only.
+/// The value of `text`, `None` when empty; `Err` when malformed.
+fn optional<T: std::str::FromStr>(text: &str) -> Result<Option<T>, ()> {
+    match text {
+        "" => Ok(None),
+        t => t.parse().map(Some).map_err(|_| ()),
+    }
+}
+
+/// One row as a line of a file of `layout`.
 #[derive(Debug, Clone, Copy)]
 pub struct Line<'a> {
     /// The file's layout.
     pub layout: Layout,
-    /// The row's sweep cell (0 for `mc`).
+    /// The batch's columns.
+    pub schema: &'a Schema,
+    /// The row's sweep cell (0 for `mc`; not written in `mc`'s `runs.csv`).
     pub cell: usize,
+    /// The cell's values, one per axis (written in a sweep's `runs.csv` only).
+    pub values: &'a [String],
+    /// The row's `--set` flags ([`phantasis_scenario::set_flags`]; not written in the
+    /// journal).
+    pub set: &'a str,
     /// The row.
     pub row: &'a RunRow,
 }
 
+impl Line<'_> {
+    /// The fields of the line, in the order of [`columns`].
+    pub fn fields(&self) -> Vec<String> {
+        let r = self.row;
+        let mut out: Vec<String> = Vec::new();
+        if self.layout != Layout::Runs {
+            out.push(self.cell.to_string());
+        }
+        if self.layout == Layout::SweepRuns {
+            out.extend(self.values.iter().cloned());
+        }
+        let metrics = r.metrics();
+        out.extend([
+            r.scenario.clone(),
+            r.plan.to_string(),
+            r.run_index.to_string(),
+            r.seed.to_string(),
+            r.suspect_real.map_or(String::new(), |b| b.to_string()),
+            if metrics.is_some() { "ok" } else { "failed" }.to_string(),
+        ]);
+        for path in &self.schema.draws {
+            let value = r.drawn.iter().find(|(key, _)| key == path).map(|d| d.1);
+            out.push(fmt_opt(value));
+        }
+        for metric in Metric::ALL {
+            out.push(metrics.map_or(String::new(), |m| text(metric, m)));
+        }
+        if self.layout != Layout::Journal {
+            out.push(self.set.to_string());
+        }
+        out.push(match r.failure() {
+            None => String::new(),
+            Some(message) if self.layout == Layout::Journal => message.to_string(),
+            Some(message) => message.replace(['\n', '\r'], " "),
+        });
+        if self.layout == Layout::Journal {
+            let time = |t: fn(&Metrics) -> u64| metrics.map_or(String::new(), |m| t(m).to_string());
+            out.push(time(|m| m.solve_us_p50));
+            out.push(time(|m| m.solve_us_max));
+        }
+        out
+    }
+}
+
 impl Serialize for Line<'_> {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        let r = self.row;
-        let journal = self.layout == Layout::Journal;
-        let mut line = serializer.serialize_struct("Line", columns(self.layout).len())?;
-        if journal {
-            line.serialize_field("cell", &self.cell)?;
-        }
-        line.serialize_field("scenario", &r.scenario)?;
-        line.serialize_field("plan", r.plan.as_str())?;
-        line.serialize_field("run", &r.run_index)?;
-        line.serialize_field("seed", &r.seed)?;
-        line.serialize_field("suspect_real", &r.suspect_real)?;
-        let metrics = r.metrics();
-        line.serialize_field("status", if metrics.is_some() { "ok" } else { "failed" })?;
-        for metric in Metric::ALL {
-            let field = metrics.map_or(String::new(), |m| text(metric, m));
-            line.serialize_field(metric.name(), &field)?;
-        }
-        let error = match (r.failure(), journal) {
-            (None, _) => String::new(),
-            (Some(message), true) => message.to_string(),
-            (Some(message), false) => message.replace(['\n', '\r'], " "),
-        };
-        line.serialize_field("error", &error)?;
-        if journal {
-            line.serialize_field("solve_us_p50", &metrics.map(|m| m.solve_us_p50))?;
-            line.serialize_field("solve_us_max", &metrics.map(|m| m.solve_us_max))?;
-        }
-        line.end()
+        self.fields().serialize(serializer)
     }
 }
 
@@ -166,9 +222,9 @@ impl<'a> TimingLine<'a> {
 
 /// The CSV text of a header of `columns` and `records` (for the error, `path` names the
 /// file).
-pub fn csv_bytes<T: Serialize>(
+pub fn csv_bytes<T: Serialize, C: AsRef<[u8]>>(
     path: &Path,
-    columns: &[&str],
+    columns: &[C],
     records: impl IntoIterator<Item = T>,
 ) -> Result<Vec<u8>, BatchError> {
     let csv_error = |e: csv::Error| BatchError::io(path, std::io::Error::other(e.to_string()));
@@ -236,16 +292,21 @@ impl Fields {
             .map_err(|_| bad("plan"))?;
         let run_index = number("run")?;
         let seed = number("seed")?;
-        let suspect_real = match self.get("suspect_real") {
-            "" => None,
-            t => Some(t.parse::<bool>().map_err(|_| bad("suspect_real"))?),
-        };
+        let suspect_real =
+            optional::<bool>(self.get("suspect_real")).map_err(|()| bad("suspect_real"))?;
+        let mut drawn = Vec::new();
+        for (column, text) in &self.0 {
+            let Some(path) = column.strip_prefix(DRAW_PREFIX) else {
+                continue;
+            };
+            if let Some(value) = optional::<f64>(text).map_err(|()| bad(column))? {
+                drawn.push((path.to_string(), value));
+            }
+        }
+        drawn.sort_by(|a, b| a.0.cmp(&b.0));
         let outcome = match self.get("status") {
             "ok" => {
-                let solve = |name: &str| match self.get(name) {
-                    "" => Ok(None),
-                    t => t.parse::<u64>().map(Some).map_err(|_| bad(name)),
-                };
+                let solve = |name: &str| optional::<u64>(self.get(name)).map_err(|()| bad(name));
                 let (Some(solve_us_p50), Some(solve_us_max)) =
                     (solve("solve_us_p50")?, solve("solve_us_max")?)
                 else {
@@ -272,6 +333,7 @@ impl Fields {
             run_index,
             seed,
             suspect_real,
+            drawn,
             outcome,
         };
         Ok((cell, row))
@@ -289,12 +351,13 @@ mod tests {
             run_index: 4,
             seed: 99,
             suspect_real: Some(true),
+            drawn: vec![("suspect.s_m".to_string(), 0.1 + 0.2)],
             outcome,
         }
     }
 
     fn metrics() -> Metrics {
-        Metrics {
+        let mut m = Metrics {
             collision: true,
             impact_speed: 1.0 / 3.0,
             min_gap: f64::INFINITY,
@@ -310,16 +373,37 @@ mod tests {
             solve_us_max: 13,
             suspect_real: true,
             time_to_cross: None,
+            ..Metrics::default()
+        };
+        m.diagnostics.avoidable = Some(false);
+        m.diagnostics.detect_dist = Some(f64::INFINITY);
+        m.diagnostics.plan_z_solver = 2;
+        m
+    }
+
+    fn schema() -> Schema {
+        Schema {
+            draws: vec![
+                "ego.desired_speed_mps".to_string(),
+                "suspect.s_m".to_string(),
+            ],
+            axes: vec!["planner.weighting".to_string()],
         }
     }
 
     fn lines(layout: Layout, rows: &[RunRow]) -> String {
+        let schema = schema();
+        let set = phantasis_scenario::set_flags(&["planner.weighting=\"it's\"".to_string()]);
+        let values = ["it's".to_string()];
         let bytes = csv_bytes(
             Path::new("x"),
-            &columns(layout),
+            &columns(layout, &schema),
             rows.iter().map(|row| Line {
                 layout,
+                schema: &schema,
                 cell: 2,
+                values: &values,
+                set: &set,
                 row,
             }),
         )
@@ -344,13 +428,31 @@ mod tests {
     fn a_runs_line_holds_the_documented_text() {
         let failed = row(Outcome::Failed("panicked: a, \"b\"\nc".to_string()));
         let text = lines(Layout::Runs, &[row(Outcome::Ok(metrics())), failed]);
-        let expected = "scenario,plan,run,seed,suspect_real,status,collision,impact_speed,\
-            min_gap,min_ttc,max_decel,max_jerk,rms_jerk,harsh_brake,comfort_ok,time_lost,\
-            plan_z_count,time_to_cross,error\n\
-            s,C,4,99,true,ok,true,0.3333333333333333,inf,2.5e-13,12.0,-0.0,1e300,true,false,\
-            0.1,7,,\n\
-            s,C,4,99,true,failed,,,,,,,,,,,,,\"panicked: a, \"\"b\"\" c\"\n";
-        assert_eq!(text, expected);
+        let metric_names: Vec<&str> = Metric::ALL.iter().map(|m| m.name()).collect();
+        let header = format!(
+            "scenario,plan,run,seed,suspect_real,status,random.ego.desired_speed_mps,\
+             random.suspect.s_m,{},set,error",
+            metric_names.join(",")
+        );
+        assert!(metric_names[..12]
+            .join(",")
+            .starts_with("collision,impact_speed,min_gap"));
+        let ok = "s,C,4,99,true,ok,,0.30000000000000004,true,0.3333333333333333,inf,2.5e-13,\
+                  12.0,-0.0,1e300,true,false,0.1,7,,false,,inf,,,,,,0,0,2,0,0,\
+                  \"--set 'planner.weighting=\"\"it'\\''s\"\"'\",";
+        let failed = "s,C,4,99,true,failed,,0.30000000000000004,,,,,,,,,,,,,,,,,,,,,,,,,,\
+                      \"--set 'planner.weighting=\"\"it'\\''s\"\"'\",\"panicked: a, \"\"b\"\" c\"";
+        assert_eq!(text, format!("{header}\n{ok}\n{failed}\n"));
+        // A sweep's runs.csv starts with the cell and its values.
+        let sweep = lines(Layout::SweepRuns, &[row(Outcome::Ok(metrics()))]);
+        assert!(
+            sweep.starts_with("cell,planner.weighting,scenario,"),
+            "{sweep}"
+        );
+        assert!(sweep
+            .lines()
+            .nth(1)
+            .is_some_and(|l| l.starts_with("2,it's,s,C,4,")));
     }
 
     #[test]
@@ -364,6 +466,7 @@ mod tests {
             row(Outcome::Ok(with_cross)),
             RunRow {
                 suspect_real: None,
+                drawn: Vec::new(),
                 ..row(Outcome::Failed("line\r\nbreaks, kept".to_string()))
             },
         ];
@@ -385,6 +488,16 @@ mod tests {
             (",inf,", ",wide,", "min_gap `wide` is malformed"),
             (",C,4,", ",Q,4,", "plan `Q` is malformed"),
             (",ok,", ",done,", "status `done` is malformed"),
+            (
+                ",0.30000000000000004,",
+                ",far,",
+                "random.suspect.s_m `far` is malformed",
+            ),
+            (
+                ",false,,inf,",
+                ",maybe,,inf,",
+                "avoidable `maybe` is malformed",
+            ),
             (
                 ",11,13",
                 ",,13",

@@ -6,78 +6,62 @@ use phantasis_model::Policy;
 use phantasis_runner::seeds::{fnv1a64, run_seed};
 use serde::{Deserialize, Serialize};
 
-use crate::format::fmt_f64;
-use crate::grid::{Grid, GridAxes};
+use crate::codec::Schema;
+use crate::grid::{flag_named, AxisSpec, Grid, GridAxes};
 use crate::partition::Shard;
 use crate::row::{RunRow, ScenarioInfo};
 use crate::work::Work;
 
-/// The grid of a sweep and the scenario's birth prior, as recorded: every number as its
-/// shortest round-trip text, so it reads back to the same bits.
+/// One axis of a sweep as recorded: its flag, its path and its values as TOML text in grid
+/// order, so it reads back to the same grid.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct AxisConfig {
+    /// The flag that gave it (`--grid`, `--tp`, ...).
+    pub flag: String,
+    /// The field path.
+    pub path: String,
+    /// The values, in grid order.
+    pub values: Vec<String>,
+}
+
+/// The grid of a sweep, as recorded.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct SweepConfig {
-    /// True-positive rates.
-    pub tp: Vec<String>,
-    /// False-positive rates.
-    pub fp: Vec<String>,
-    /// Birth priors, if given.
-    pub prior: Option<Vec<String>>,
-    /// Assumed true-positive rates, if given.
-    pub assumed_tp: Option<Vec<String>>,
-    /// Assumed false-positive rates, if given.
-    pub assumed_fp: Option<Vec<String>>,
-    /// The scenario's own birth prior.
-    pub scenario_prior: String,
-}
-
-fn texts(v: &[f64]) -> Vec<String> {
-    v.iter().map(|x| fmt_f64(*x)).collect()
-}
-
-fn numbers(v: &[String]) -> Result<Vec<f64>, String> {
-    v.iter()
-        .map(|t| {
-            t.parse::<f64>()
-                .map_err(|_| format!("`{t}` is not a number"))
-        })
-        .collect()
+    /// The axes, in order.
+    pub axes: Vec<AxisConfig>,
 }
 
 impl SweepConfig {
-    /// The record of `grid` with the scenario's birth prior.
-    pub fn of(grid: &Grid, scenario_prior: f64) -> SweepConfig {
-        let axes = grid.axes();
+    /// The record of `grid`.
+    pub fn of(grid: &Grid) -> SweepConfig {
         SweepConfig {
-            tp: texts(&axes.tp),
-            fp: texts(&axes.fp),
-            prior: axes.prior.as_deref().map(texts),
-            assumed_tp: axes.assumed_tp.as_deref().map(texts),
-            assumed_fp: axes.assumed_fp.as_deref().map(texts),
-            scenario_prior: fmt_f64(scenario_prior),
+            axes: grid
+                .axes()
+                .iter()
+                .map(|a| AxisConfig {
+                    flag: a.flag().to_string(),
+                    path: a.path().to_string(),
+                    values: a.values(),
+                })
+                .collect(),
         }
     }
 
     /// The grid recorded.
     pub fn grid(&self) -> Result<Grid, String> {
-        let optional = |v: &Option<Vec<String>>| v.as_deref().map(numbers).transpose();
-        let axes = GridAxes {
-            tp: numbers(&self.tp)?,
-            fp: numbers(&self.fp)?,
-            prior: optional(&self.prior)?,
-            assumed_tp: optional(&self.assumed_tp)?,
-            assumed_fp: optional(&self.assumed_fp)?,
-        };
-        axes.build().map_err(|problems| {
+        let axes = self
+            .axes
+            .iter()
+            .map(|a| AxisSpec {
+                flag: flag_named(&a.flag),
+                path: a.path.clone(),
+                values: a.values.clone(),
+            })
+            .collect();
+        GridAxes { axes }.build().map_err(|problems| {
             let messages: Vec<String> = problems.iter().map(|e| e.to_string()).collect();
             messages.join("; ")
         })
-    }
-
-    /// The scenario's birth prior recorded.
-    pub fn prior(&self) -> Result<f64, String> {
-        self.scenario_prior
-            .parse()
-            .map_err(|_| format!("scenario_prior `{}` is not a number", self.scenario_prior))
     }
 }
 
@@ -87,7 +71,8 @@ impl SweepConfig {
 pub struct RunConfig {
     /// `mc` or `sweep`.
     pub command: String,
-    /// The scenarios, sorted by name, with their files and content hashes.
+    /// The scenarios, sorted by name, with their files, their `--set` overrides and the
+    /// content hashes of their effective texts.
     pub scenarios: Vec<ScenarioInfo>,
     /// Plans, sorted.
     pub plans: Vec<Policy>,
@@ -97,6 +82,8 @@ pub struct RunConfig {
     pub base_seed: u64,
     /// Worst runs logged per plan and scenario (0 for a sweep).
     pub log_worst: usize,
+    /// The field paths the scenarios draw from `[random]`, sorted: the draw columns.
+    pub draws: Vec<String>,
     /// The grid, for a sweep.
     pub sweep: Option<SweepConfig>,
 }
@@ -117,9 +104,7 @@ impl RunConfig {
     /// The configuration of `work`: an `mc` batch, or a sweep of its one scenario.
     pub fn of(work: &Work<'_>) -> RunConfig {
         let settings = work.settings;
-        let sweep = work
-            .grid
-            .map(|grid| SweepConfig::of(grid, work.scenario_prior()));
+        let sweep = work.grid().map(SweepConfig::of);
         RunConfig {
             command: if sweep.is_some() { "sweep" } else { "mc" }.to_string(),
             scenarios: work.scenarios.infos().to_vec(),
@@ -131,6 +116,7 @@ impl RunConfig {
             } else {
                 settings.log_worst()
             },
+            draws: work.draws(),
             sweep,
         }
     }
@@ -144,19 +130,30 @@ impl RunConfig {
     /// The first field in which `other` differs, as `field (this; other)`.
     pub fn difference(&self, other: &RunConfig) -> Option<String> {
         let show = |v: &dyn erased::Show| v.show();
-        let fields: [(&str, &dyn erased::Show, &dyn erased::Show); 7] = [
+        let fields: [(&str, &dyn erased::Show, &dyn erased::Show); 8] = [
             ("command", &self.command, &other.command),
             ("scenarios", &self.scenarios, &other.scenarios),
             ("plans", &self.plans, &other.plans),
             ("runs", &self.runs, &other.runs),
             ("seed", &self.base_seed, &other.base_seed),
             ("log-worst", &self.log_worst, &other.log_worst),
+            ("draws", &self.draws, &other.draws),
             ("sweep grid", &self.sweep, &other.sweep),
         ];
         fields
             .iter()
             .find(|(_, a, b)| show(*a) != show(*b))
             .map(|(name, a, b)| format!("{name} ({}; {})", show(*a), show(*b)))
+    }
+
+    /// The columns of the batch's rows beyond the fixed ones.
+    pub fn schema(&self) -> Schema {
+        Schema {
+            draws: self.draws.clone(),
+            axes: self.sweep.as_ref().map_or(Vec::new(), |s| {
+                s.axes.iter().map(|a| a.path.clone()).collect()
+            }),
+        }
     }
 
     /// The runs the configuration holds, to check rows read back against.
@@ -230,24 +227,25 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_recorded_grid_reads_back_bit_for_bit() {
+    fn a_recorded_grid_reads_back_to_the_same_grid() {
         let grid = GridAxes {
-            tp: vec![0.1, 1.0 / 3.0, 0.7],
-            fp: vec![2.5e-13],
-            prior: Some(vec![0.3]),
-            assumed_tp: None,
-            assumed_fp: Some(vec![0.05]),
+            axes: vec![
+                AxisSpec::numbers("--tp", "sensor.tp", &[0.7, 1.0 / 3.0, 0.1]),
+                AxisSpec::grid("planner.weighting=existence,paper").expect("valid"),
+                AxisSpec::numbers("--assumed-fp", "tracker.assumed_rates.fp", &[2.5e-13]),
+            ],
         }
         .build()
         .expect("valid");
-        let config = SweepConfig::of(&grid, 0.2);
+        let config = SweepConfig::of(&grid);
         let text = serde_json::to_string(&config).expect("json");
         let back: SweepConfig = serde_json::from_str(&text).expect("parses");
-        let again = back.grid().expect("numbers");
-        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-        assert_eq!(bits(&again.axes().tp), bits(&grid.axes().tp));
-        assert_eq!(bits(&again.axes().fp), bits(&grid.axes().fp));
+        let again = back.grid().expect("valid");
         assert_eq!(again, grid);
-        assert_eq!(back.prior(), Ok(0.2));
+        let tp = again.axes()[0].numbers().expect("numbers");
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&tp), bits(&[0.1, 1.0 / 3.0, 0.7]));
+        assert_eq!(again.axes()[1].shown(), ["existence", "paper"]);
+        assert_eq!(again.axes()[2].flag(), "--assumed-fp");
     }
 }

@@ -37,7 +37,6 @@ use phantasis_scenario::Scenario;
 use rayon::prelude::*;
 
 use crate::error::BatchError;
-use crate::grid::Cell;
 use crate::partition::Shard;
 use crate::row::{Batch, Outcome, RunRow};
 use crate::sink::Sink;
@@ -48,9 +47,7 @@ use crate::work::Work;
 pub struct Job<'a> {
     /// The index of its cell (0 for `mc`).
     pub cell: usize,
-    /// What its cell changes in the drawn instance (`None`: nothing).
-    pub variant: Option<&'a Cell>,
-    /// The scenario.
+    /// The scenario (a sweep's: with the cell's values written into it).
     pub scenario: &'a Scenario,
     /// The plan that drives.
     pub plan: Policy,
@@ -71,16 +68,14 @@ pub struct Selection {
     pub recorded: Vec<(usize, RunRow)>,
 }
 
-/// The real per-run function: draw the instance of the seed, apply the job's cell, run the
-/// episode with the plan, compute its metrics; the episode is dropped here. For a job of
-/// `mc`, `phantasis run FILE --plan P --seed S` runs exactly this.
+/// The real per-run function: draw the instance of the seed, run the episode with the plan,
+/// compute its metrics; the episode is dropped here. `phantasis run FILE --plan P --seed S
+/// --set ...` (with the `--set` of the row, a sweep cell's values included) runs exactly
+/// this.
 pub fn simulate(job: &Job<'_>, workspace: &mut Workspace) -> Result<Metrics, RunError> {
-    let mut instance = draw_instance(job.scenario, job.seed);
-    if let Some(cell) = job.variant {
-        cell.apply(&mut instance);
-    }
+    let instance = draw_instance(job.scenario, job.seed);
     let record = episode(&instance, Driver::Planner(job.plan), job.seed, workspace)?;
-    Ok(metrics::compute(&record))
+    Ok(metrics::compute(&instance, &record))
 }
 
 /// Runs every job of `work` in `selection` with `run` on a pool of `settings.threads()`
@@ -108,12 +103,11 @@ where
     // complete sets of plans per seed.
     let mut all: Vec<Job<'_>> = Vec::new();
     for cell in 0..work.cells() {
-        for scenario in work.scenarios.scenarios() {
+        for scenario in work.scenarios_of(cell) {
             for run_index in (0..settings.runs()).filter(|&i| shard.contains(i)) {
                 let seed = run_seed(settings.base_seed(), scenario.name(), run_index);
                 all.extend(settings.plans().iter().map(|&plan| Job {
                     cell,
-                    variant: work.cell(cell),
                     scenario,
                     plan,
                     run_index,
@@ -171,12 +165,14 @@ where
             None => c.2 = true,
         }
     }
+    let draws = work.draws();
     Ok(cells
         .into_iter()
         .map(|(rows, planned, interrupted)| {
             Batch::new(
                 settings.clone(),
                 work.scenarios.infos().to_vec(),
+                draws.clone(),
                 rows,
                 planned,
                 interrupted,
@@ -220,12 +216,11 @@ where
             Outcome::Failed(format!("panicked: {message}"))
         }
     };
+    // The run's world, drawn again for its records (a failed run has no metrics).
+    let world = catch_unwind(AssertUnwindSafe(|| draw_instance(job.scenario, job.seed))).ok();
     let suspect_real = match &outcome {
         Outcome::Ok(m) => Some(m.suspect_real),
-        Outcome::Failed(_) => catch_unwind(AssertUnwindSafe(|| {
-            draw_instance(job.scenario, job.seed).suspect.real
-        }))
-        .ok(),
+        Outcome::Failed(_) => world.as_ref().map(|w| w.suspect.real),
     };
     RunRow {
         scenario: job.scenario.name().to_string(),
@@ -233,6 +228,7 @@ where
         run_index: job.run_index,
         seed: job.seed,
         suspect_real,
+        drawn: world.map_or(Vec::new(), |w| w.drawn),
         outcome,
     }
 }

@@ -1,13 +1,14 @@
 //! Estimates of metrics over a set of runs, driven by the metric table: a rate with its
 //! Wilson interval per yes/no metric, a mean with its Student t interval per number (over
 //! the finite values only: an infinite gap, a time to cross a run does not have, are left
-//! out), and the same for pairs of runs on one seed.
+//! out), and the same for pairs of runs on one seed; and the rates split by another yes/no
+//! metric ([`SPLITS`]).
 
 use phantasis_runner::metrics::Metrics;
 use serde::ser::{SerializeMap, Serializer};
 use serde::Serialize;
 
-use crate::metric::Metric;
+use crate::metric::{Metric, SPLITS};
 use crate::stats::{Mean, PairedRate, Rate};
 
 /// Estimates of metrics, in the order they were taken; serialized as an object keyed by
@@ -35,6 +36,42 @@ impl<T: Serialize> Serialize for Estimates<T> {
         }
         map.end()
     }
+}
+
+/// A rate split by another yes/no metric: among the runs where it holds and where it does
+/// not (runs that do not have it are in neither).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Split {
+    /// The metric that splits (its name).
+    pub by: &'static str,
+    /// The rate among the runs where it holds.
+    pub yes: Rate,
+    /// The rate among the runs where it does not.
+    pub no: Rate,
+}
+
+/// Every split rate of [`SPLITS`] over `runs`.
+pub fn splits(runs: &[&Metrics]) -> Estimates<Split> {
+    Estimates(
+        SPLITS
+            .iter()
+            .map(|&(metric, by)| {
+                let among = |holds: bool| {
+                    Rate::of(
+                        runs.iter()
+                            .filter(|m| by.outcome(m) == Some(holds))
+                            .filter_map(|m| metric.outcome(m)),
+                    )
+                };
+                let split = Split {
+                    by: by.name(),
+                    yes: among(true),
+                    no: among(false),
+                };
+                (metric, split)
+            })
+            .collect(),
+    )
 }
 
 /// The rates and the means of `metrics` (in their order) over `runs`.

@@ -1,98 +1,89 @@
-//! The grid of a sweep: detector rates, birth priors and assumed rates, and the cells of
-//! their cartesian product.
+//! The grid of a sweep: fields of the scenario file, each with a list of values, and the cells
+//! of their cartesian product.
 //!
-//! The grid is the cartesian product of its axes: true rates `tp × fp`, optionally the
-//! tracker's birth prior, and optionally the rates the tracker (and through it the planner's
-//! weights) assumes. A cell overrides the drawn instance of every run after its `[random]`
-//! draws:
+//! An axis is any field path of the scenario file (`--grid PATH=V1,V2,...`,
+//! [`phantasis_scenario::Override`]); `--tp`, `--fp`, `--prior`, `--assumed-tp` and
+//! `--assumed-fp` are shorthands of the axes `sensor.tp`, `sensor.fp`,
+//! `tracker.birth_prior`, `tracker.assumed_rates.tp` and `tracker.assumed_rates.fp` (an
+//! assumed rate not swept stays the true one: see the scenario crate's overrides). A cell
+//! is the scenario with one value of every axis written into it, on top of the batch's
+//! `--set` overrides, and checked as a file is ([`cell_scenarios`]): a bad value is named
+//! by its flag and value (`--tp 1.3: sensor.tp = 1.3 is outside [0, 1]`).
 //!
-//! ```text
-//! sensor.rates          = (tp, fp)                      (tn = 1 - fp, fn = 1 - tp)
-//! tracker.birth_prior   = prior                         (the scenario's when no --prior)
-//! tracker.assumed_rates = (assumed_tp, assumed_fp)      (each the true one when not given)
-//! ```
-//!
-//! A grid is valid when every rate is a finite probability in `[0, 1]`, every prior is in
-//! `(0, 1)` (the tracker's own bounds), no axis is empty or repeats a value, and the assumed
-//! pair of every cell is informative: `tp = fp = 0` makes a detection impossible under both
-//! hypotheses of the existence filter, `tp = fp = 1` a miss, and the filter could never update.
-//! A [`Grid`] is only made valid ([`GridAxes::build`]).
+//! Axes are in the order of the flags: the shorthands first (in the order above), then each
+//! `--grid` as given. Values are in ascending order when every value of an axis is a number,
+//! else as given. Cells are in grid order, the first axis slowest. A [`Grid`] is only made
+//! valid ([`GridAxes::build`]): no axis is empty, repeats a value or sets the path of another
+//! (or a path inside it).
 
-use phantasis_model::DetectorRates;
-use phantasis_scenario::Instance;
+use phantasis_scenario::{canonical_path, paths_overlap, split_list, Override, Scenario};
 
 use crate::error::BatchError;
 use crate::format::fmt_f64;
 
-/// The axes of a sweep as asked for. `None` axes take the cell's true rate (assumed rates) or
-/// the scenario's value (prior).
+/// The shorthand flags of axes and the field paths they sweep, in the order their axes come
+/// first.
+pub const SHORTHANDS: [(&str, &str); 5] = [
+    ("--tp", "sensor.tp"),
+    ("--fp", "sensor.fp"),
+    ("--prior", "tracker.birth_prior"),
+    ("--assumed-tp", "tracker.assumed_rates.tp"),
+    ("--assumed-fp", "tracker.assumed_rates.fp"),
+];
+
+/// The flag called `name`: a shorthand of [`SHORTHANDS`], else `--grid`.
+pub fn flag_named(name: &str) -> &'static str {
+    SHORTHANDS
+        .iter()
+        .find(|(flag, _)| *flag == name)
+        .map_or("--grid", |(flag, _)| flag)
+}
+
+/// One axis as asked for: the flag that gave it, the field path and the values as text.
 #[derive(Debug, Clone, PartialEq, Default)]
-pub struct GridAxes {
-    /// True-positive rates of the detector.
-    pub tp: Vec<f64>,
-    /// False-positive rates of the detector.
-    pub fp: Vec<f64>,
-    /// Birth priors of the tracker.
-    pub prior: Option<Vec<f64>>,
-    /// True-positive rates the tracker and planner assume.
-    pub assumed_tp: Option<Vec<f64>>,
-    /// False-positive rates the tracker and planner assume.
-    pub assumed_fp: Option<Vec<f64>>,
+pub struct AxisSpec {
+    /// The flag (`--grid`, or a shorthand such as `--tp`).
+    pub flag: &'static str,
+    /// The field path.
+    pub path: String,
+    /// The values, as TOML text (or bare words).
+    pub values: Vec<String>,
 }
 
-/// A valid grid: its axes as given and its cells in grid order.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Grid {
-    axes: GridAxes,
-    cells: Vec<Cell>,
-}
-
-/// One point of the grid.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Cell {
-    /// True-positive rate of the detector.
-    pub tp: f64,
-    /// False-positive rate of the detector.
-    pub fp: f64,
-    /// Birth prior (`None`: the scenario's).
-    pub prior: Option<f64>,
-    /// Assumed true-positive rate (`None`: `tp`).
-    pub assumed_tp: Option<f64>,
-    /// Assumed false-positive rate (`None`: `fp`).
-    pub assumed_fp: Option<f64>,
-}
-
-impl Cell {
-    /// The detector's true rates.
-    pub fn rates(&self) -> DetectorRates {
-        DetectorRates::new(self.tp, self.fp)
+impl AxisSpec {
+    /// The axis of `--grid PATH=V1,V2,...`; a malformed one is named by the flag.
+    pub fn grid(text: &str) -> Result<AxisSpec, BatchError> {
+        let (path, values) = text.split_once('=').ok_or_else(|| {
+            BatchError::setting("--grid", format!("`{text}` is not PATH=V1,V2,..."))
+        })?;
+        let values = split_list(values)
+            .map_err(|m| BatchError::setting("--grid", format!("{}: {m}", path.trim())))?;
+        Ok(AxisSpec {
+            flag: "--grid",
+            path: path.trim().to_string(),
+            values,
+        })
     }
 
-    /// The rates the tracker and planner assume.
-    pub fn assumed(&self) -> DetectorRates {
-        DetectorRates::new(
-            self.assumed_tp.unwrap_or(self.tp),
-            self.assumed_fp.unwrap_or(self.fp),
-        )
-    }
-
-    /// Applies the cell to a drawn instance (see the module docs).
-    pub fn apply(&self, instance: &mut Instance) {
-        instance.sensor.rates = self.rates();
-        if let Some(prior) = self.prior {
-            instance.tracker.birth_prior = prior;
+    /// The axis of a shorthand `flag` of `path` with the numbers `values`.
+    pub fn numbers(flag: &'static str, path: &str, values: &[f64]) -> AxisSpec {
+        let text = |x: f64| {
+            if x.is_nan() {
+                "nan".to_string()
+            } else {
+                fmt_f64(x)
+            }
+        };
+        AxisSpec {
+            flag,
+            path: path.to_string(),
+            values: values.iter().map(|&x| text(x)).collect(),
         }
-        instance.tracker.assumed_rates =
-            (self.assumed_tp.is_some() || self.assumed_fp.is_some()).then(|| self.assumed());
-    }
-
-    /// The axes other than tp × fp, which select a figure's row.
-    pub fn slice(&self) -> (Option<f64>, Option<f64>, Option<f64>) {
-        (self.prior, self.assumed_tp, self.assumed_fp)
     }
 }
 
-/// Parses a comma-separated list of numbers for `flag` (empty items are errors).
+/// Parses the comma-separated numbers of a shorthand `flag` (`--tp 0.7,0.9`); empty items
+/// and words are errors naming the flag.
 pub fn parse_list(flag: &'static str, text: &str) -> Result<Vec<f64>, BatchError> {
     if text.trim().is_empty() {
         return Err(BatchError::setting(
@@ -115,133 +106,309 @@ pub fn parse_list(flag: &'static str, text: &str) -> Result<Vec<f64>, BatchError
         .collect()
 }
 
-/// An axis as checked: flag, values, the test each value must pass, the reason it fails.
-type Axis<'a> = (
-    &'static str,
-    Option<&'a Vec<f64>>,
-    &'a dyn Fn(f64) -> bool,
-    &'a str,
-);
+/// The axes of a sweep as asked for.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct GridAxes {
+    /// The axes, in order.
+    pub axes: Vec<AxisSpec>,
+}
 
-fn sorted(values: &[f64]) -> Vec<f64> {
-    let mut v = values.to_vec();
-    v.sort_by(f64::total_cmp);
-    v
+/// A valid axis: its flag, its path in normal form and its values in grid order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    flag: &'static str,
+    path: String,
+    values: Vec<Override>,
+}
+
+impl Axis {
+    /// The flag that gave it.
+    pub fn flag(&self) -> &'static str {
+        self.flag
+    }
+
+    /// Its field path, in normal form.
+    pub fn path(&self) -> &str {
+        &self.path
+    }
+
+    /// Its values as TOML text, in grid order.
+    pub fn values(&self) -> Vec<String> {
+        self.values.iter().map(Override::value_text).collect()
+    }
+
+    /// Its values as a reader reads them (strings without quotes), in grid order.
+    pub fn shown(&self) -> Vec<String> {
+        self.values.iter().map(Override::value_shown).collect()
+    }
+
+    /// Its values as numbers, when all are.
+    pub fn numbers(&self) -> Option<Vec<f64>> {
+        self.values.iter().map(Override::number).collect()
+    }
+}
+
+/// A valid grid: its axes and its cells in grid order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grid {
+    axes: Vec<Axis>,
+    cells: Vec<Cell>,
+}
+
+/// One point of the grid: the index of its value on every axis.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct Cell {
+    /// Its index in grid order.
+    pub index: usize,
+    /// The index of its value on each axis.
+    pub at: Vec<usize>,
+}
+
+fn problem(flag: &'static str, path: &str, message: impl std::fmt::Display) -> BatchError {
+    BatchError::setting(flag, format!("{path}: {message}"))
 }
 
 impl GridAxes {
     /// The grid, or every problem, each naming its flag.
     pub fn build(self) -> Result<Grid, Vec<BatchError>> {
         let mut problems = Vec::new();
-        let probability = |x: f64| x.is_finite() && (0.0..=1.0).contains(&x);
-        let prior_ok = |x: f64| x.is_finite() && x > 0.0 && x < 1.0;
-        let axes: [Axis<'_>; 5] = [
-            ("--tp", Some(&self.tp), &probability, "is outside [0, 1]"),
-            ("--fp", Some(&self.fp), &probability, "is outside [0, 1]"),
-            (
-                "--prior",
-                self.prior.as_ref(),
-                &prior_ok,
-                "is outside (0, 1)",
-            ),
-            (
-                "--assumed-tp",
-                self.assumed_tp.as_ref(),
-                &probability,
-                "is outside [0, 1]",
-            ),
-            (
-                "--assumed-fp",
-                self.assumed_fp.as_ref(),
-                &probability,
-                "is outside [0, 1]",
-            ),
-        ];
-        for (flag, values, ok, reason) in axes {
-            let Some(values) = values else { continue };
-            if values.is_empty() {
-                problems.push(BatchError::setting(flag, "empty list"));
+        let mut axes: Vec<Axis> = Vec::new();
+        if self.axes.is_empty() {
+            problems.push(BatchError::setting(
+                "--grid",
+                "no axis given (e.g. --grid planner.p_confirm=0.8,0.9, or --tp and --fp)",
+            ));
+        }
+        for spec in self.axes {
+            let path = match canonical_path(&spec.path) {
+                Ok(p) => p,
+                Err(m) => {
+                    problems.push(BatchError::setting(spec.flag, m));
+                    continue;
+                }
+            };
+            if let Some(other) = axes.iter().find(|a| paths_overlap(&a.path, &path)) {
+                problems.push(problem(
+                    spec.flag,
+                    &path,
+                    format!("is swept twice (also by {} {})", other.flag, other.path),
+                ));
+                continue;
             }
-            for &v in values {
-                if !ok(v) {
-                    problems.push(BatchError::setting(
-                        flag,
-                        format!("{} {reason}", fmt_f64(v)),
-                    ));
+            if spec.values.is_empty() {
+                problems.push(problem(spec.flag, &path, "empty list"));
+                continue;
+            }
+            let mut values = Vec::new();
+            for text in &spec.values {
+                let label = match spec.flag {
+                    "--grid" => format!("--grid {path}={text}"),
+                    flag => format!("{flag} {text}"),
+                };
+                match Override::new(&label, &path, text) {
+                    Ok(o) => values.push(o),
+                    Err(m) => problems.push(problem(spec.flag, &path, m)),
                 }
             }
-            if sorted(values).windows(2).any(|w| w[0] == w[1]) {
-                problems.push(BatchError::setting(flag, "a value is given twice"));
+            if values.len() != spec.values.len() {
+                continue;
             }
+            let numbers: Option<Vec<f64>> = values.iter().map(Override::number).collect();
+            let repeated = match &numbers {
+                Some(_) => {
+                    values.sort_by(|a, b| {
+                        let (x, y) = (a.number(), b.number());
+                        x.unwrap_or(f64::NAN).total_cmp(&y.unwrap_or(f64::NAN))
+                    });
+                    values.windows(2).any(|w| w[0].number() == w[1].number())
+                }
+                None => values
+                    .iter()
+                    .enumerate()
+                    .any(|(i, v)| values[..i].iter().any(|u| u.value_text() == v.value_text())),
+            };
+            if repeated {
+                problems.push(problem(spec.flag, &path, "a value is given twice"));
+                continue;
+            }
+            axes.push(Axis {
+                flag: spec.flag,
+                path,
+                values,
+            });
         }
         if !problems.is_empty() {
             return Err(problems);
         }
-        let cells = self.cells();
-        for cell in &cells {
-            let a = cell.assumed();
-            if a.tp == a.fp && (a.tp == 0.0 || a.tp == 1.0) {
-                let flag = if self.assumed_fp.is_some() {
-                    "--assumed-fp"
-                } else {
-                    "--fp"
-                };
-                let what = if a.tp == 0.0 { "a detection" } else { "a miss" };
-                return Err(vec![BatchError::setting(
-                    flag,
-                    format!(
-                        "fp = {} with tp = {}: {what} is impossible under both hypotheses, \
-                         so the existence filter cannot update",
-                        fmt_f64(a.fp),
-                        fmt_f64(a.tp)
-                    ),
-                )]);
-            }
+        let mut cells = vec![Vec::new()];
+        for axis in &axes {
+            cells = cells
+                .into_iter()
+                .flat_map(|at: Vec<usize>| {
+                    (0..axis.values.len()).map(move |i| {
+                        let mut next = at.clone();
+                        next.push(i);
+                        next
+                    })
+                })
+                .collect();
         }
-        Ok(Grid { axes: self, cells })
-    }
-
-    /// The cells in grid order: tp, then fp, prior, assumed tp, assumed fp, each ascending.
-    fn cells(&self) -> Vec<Cell> {
-        let optional = |v: &Option<Vec<f64>>| match v {
-            Some(v) => sorted(v).into_iter().map(Some).collect(),
-            None => vec![None],
-        };
-        let mut cells = Vec::new();
-        for &tp in &sorted(&self.tp) {
-            for &fp in &sorted(&self.fp) {
-                for &prior in &optional(&self.prior) {
-                    for &assumed_tp in &optional(&self.assumed_tp) {
-                        for &assumed_fp in &optional(&self.assumed_fp) {
-                            cells.push(Cell {
-                                tp,
-                                fp,
-                                prior,
-                                assumed_tp,
-                                assumed_fp,
-                            });
-                        }
-                    }
-                }
-            }
-        }
-        cells
+        let cells = cells
+            .into_iter()
+            .enumerate()
+            .map(|(index, at)| Cell { index, at })
+            .collect();
+        Ok(Grid { axes, cells })
     }
 }
 
 impl Grid {
-    /// The axes as given.
-    pub fn axes(&self) -> &GridAxes {
+    /// The axes, in order.
+    pub fn axes(&self) -> &[Axis] {
         &self.axes
     }
 
-    /// The cells in grid order: tp, then fp, prior, assumed tp, assumed fp, each ascending.
+    /// The cells in grid order.
     pub fn cells(&self) -> &[Cell] {
         &self.cells
     }
 
-    /// The tp and fp axes, ascending: a heat map's columns and rows.
-    pub fn rate_axes(&self) -> (Vec<f64>, Vec<f64>) {
-        (sorted(&self.axes.tp), sorted(&self.axes.fp))
+    /// The overrides of `cell`: its value on every axis.
+    pub fn overrides(&self, cell: &Cell) -> Vec<Override> {
+        self.axes
+            .iter()
+            .zip(&cell.at)
+            .map(|(axis, &i)| axis.values[i].clone())
+            .collect()
+    }
+
+    /// The values of `cell` as a reader reads them, one per axis.
+    pub fn shown(&self, cell: &Cell) -> Vec<String> {
+        self.overrides(cell)
+            .iter()
+            .map(Override::value_shown)
+            .collect()
+    }
+
+    /// `cell` in words: `PATH=VALUE` per axis, separated by spaces.
+    pub fn describe(&self, cell: &Cell) -> String {
+        self.overrides(cell)
+            .iter()
+            .map(Override::assignment)
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
+
+    /// The `--set` assignments that reproduce a run of `cell` on top of `set`, in the order
+    /// the scenario applies them.
+    pub fn assignments(&self, cell: &Cell, set: &[Override]) -> Vec<String> {
+        let mut all: Vec<Override> = set.to_vec();
+        all.extend(self.overrides(cell));
+        phantasis_scenario::Overrides::new(all).map_or_else(|_| Vec::new(), |o| o.assignments())
+    }
+}
+
+/// The scenario of every cell of `grid`: `base` with the cell's overrides on top of its
+/// own, each checked as a file is. `Err` with every problem once, each naming its flag and
+/// value.
+pub fn cell_scenarios(base: &Scenario, grid: &Grid) -> Result<Vec<Scenario>, Vec<String>> {
+    let mut scenarios = Vec::new();
+    let mut problems: Vec<String> = Vec::new();
+    for cell in grid.cells() {
+        match base.with(&grid.overrides(cell)) {
+            Ok(s) => scenarios.push(s),
+            Err(e) => {
+                for p in e.problems {
+                    let line = p.to_string();
+                    if !problems.contains(&line) {
+                        problems.push(line);
+                    }
+                }
+            }
+        }
+    }
+    if problems.is_empty() {
+        Ok(scenarios)
+    } else {
+        Err(problems)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn axis(flag: &'static str, path: &str, values: &[&str]) -> AxisSpec {
+        AxisSpec {
+            flag,
+            path: path.to_string(),
+            values: values.iter().map(|v| v.to_string()).collect(),
+        }
+    }
+
+    #[test]
+    fn cells_are_the_product_with_the_first_axis_slowest() {
+        let grid = GridAxes {
+            axes: vec![
+                axis("--grid", "planner.p_confirm", &["0.9", "0.6", "0.8"]),
+                axis("--grid", "planner.weighting", &["paper", "existence"]),
+            ],
+        }
+        .build()
+        .expect("valid");
+        let shown: Vec<Vec<String>> = grid.cells().iter().map(|c| grid.shown(c)).collect();
+        let want: Vec<Vec<&str>> = vec![
+            vec!["0.6", "paper"],
+            vec!["0.6", "existence"],
+            vec!["0.8", "paper"],
+            vec!["0.8", "existence"],
+            vec!["0.9", "paper"],
+            vec!["0.9", "existence"],
+        ];
+        assert_eq!(shown, want);
+        assert_eq!(
+            grid.describe(&grid.cells()[1]),
+            "planner.p_confirm=0.6 planner.weighting=\"existence\""
+        );
+        assert_eq!(grid.cells()[5].index, 5);
+    }
+
+    #[test]
+    fn bad_axes_are_named_by_their_flag() {
+        let messages = |axes: Vec<AxisSpec>| -> Vec<String> {
+            GridAxes { axes }
+                .build()
+                .err()
+                .map_or(Vec::new(), |e| e.iter().map(|e| e.to_string()).collect())
+        };
+        assert_eq!(
+            messages(vec![axis("--tp", "sensor.tp", &["0.9", "0.90"])]),
+            ["--tp: sensor.tp: a value is given twice"]
+        );
+        assert_eq!(
+            messages(vec![
+                axis("--tp", "sensor.tp", &["0.9"]),
+                axis("--grid", "sensor.tp", &["0.8"])
+            ]),
+            ["--grid: sensor.tp: is swept twice (also by --tp sensor.tp)"]
+        );
+        assert_eq!(
+            messages(vec![axis("--grid", "sensor..tp", &["1"])]),
+            ["--grid: `sensor..tp` is not a field path (a name is letters, digits, `_` and `-`, or quoted)"]
+        );
+        assert_eq!(messages(vec![]).len(), 1);
+        assert!(matches!(
+            AxisSpec::grid("planner.b_safe"),
+            Err(BatchError::Setting {
+                field: "--grid",
+                ..
+            })
+        ));
+        assert_eq!(
+            AxisSpec::grid("planner.b_safe=4, 6,8")
+                .expect("valid")
+                .values,
+            ["4", "6", "8"]
+        );
     }
 }

@@ -6,15 +6,15 @@
 //!
 //! ```text
 //! # phantasis-journal/1 config=<16 hex digits> shard=<K>/<N> version=<code version>
-//! cell,scenario,plan,run,seed,suspect_real,status,collision,...,error,solve_us_p50,solve_us_max
-//! 0,cut_in,A,3,1234...,false,ok,false,0.0,inf,...,,812,2051
+//! cell,scenario,plan,run,seed,suspect_real,status,random.suspect.s_m,...,collision,...,error,solve_us_p50,solve_us_max
+//! 0,cut_in,A,3,1234...,false,ok,31.7...,false,0.0,inf,...,,812,2051
 //! ```
 //!
 //! The first line names the configuration ([`crate::config::RunConfig::hash`]), the shard and
 //! the code version that wrote it; a journal is resumed only by the same three. Then one CSV
 //! row per run, in the order the runs finished, in the journal layout of [`crate::codec`]:
-//! `cell` (the sweep cell's index in grid order, 0 for `mc`), the `runs.csv` columns, and the
-//! two solve times of `timing.csv`. Floats are written with Rust's shortest round-trip
+//! `cell` (the sweep cell's index in grid order, 0 for `mc`), the `runs.csv` columns but
+//! `set` (its draws and metrics), and the two solve times of `timing.csv`. Floats are written with Rust's shortest round-trip
 //! formatting, so a row read back holds the same bits, and the final records do not depend on
 //! which rows came from the journal. Error messages are kept verbatim (CSV quoting).
 //!
@@ -42,7 +42,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
-use crate::codec::{self, Fields, Layout, Line};
+use crate::codec::{self, Fields, Layout, Line, Schema};
 use crate::config::Scope;
 use crate::error::BatchError;
 use crate::files;
@@ -127,6 +127,7 @@ pub type Resumed = (Journal, Vec<(usize, RunRow)>);
 /// An open journal, shared by the workers of a batch.
 pub struct Journal {
     path: PathBuf,
+    schema: Schema,
     inner: Mutex<Inner>,
 }
 
@@ -137,14 +138,17 @@ fn journal_error(path: &Path, message: String) -> BatchError {
     }
 }
 
-fn line_bytes(cell: usize, row: &RunRow) -> Result<Vec<u8>, std::io::Error> {
+fn line_bytes(schema: &Schema, cell: usize, row: &RunRow) -> Result<Vec<u8>, std::io::Error> {
     let mut writer = csv::WriterBuilder::new()
         .has_headers(false)
         .from_writer(Vec::new());
     writer
         .serialize(Line {
             layout: Layout::Journal,
+            schema,
             cell,
+            values: &[],
+            set: "",
             row,
         })
         .map_err(|e| std::io::Error::other(e.to_string()))?;
@@ -154,22 +158,25 @@ fn line_bytes(cell: usize, row: &RunRow) -> Result<Vec<u8>, std::io::Error> {
 }
 
 impl Journal {
-    /// Starts a new, empty journal in `dir` (replacing an older one).
-    pub fn create(dir: &Path, header: &Header) -> Result<Journal, BatchError> {
+    /// Starts a new, empty journal in `dir` (replacing an older one) for rows with the
+    /// columns of `schema`.
+    pub fn create(dir: &Path, header: &Header, schema: &Schema) -> Result<Journal, BatchError> {
         let path = dir.join(JOURNAL_FILE);
-        let columns = codec::csv_bytes(&path, &codec::columns(Layout::Journal), [(); 0])?;
+        let names = codec::columns(Layout::Journal, schema);
+        let columns = codec::csv_bytes(&path, &names, [(); 0])?;
         let mut text = header.line().into_bytes();
         text.extend_from_slice(&columns);
         let mut file = File::create(&path).map_err(|e| BatchError::io(&path, e))?;
         file.write_all(&text)
             .and_then(|()| file.sync_data())
             .map_err(|e| BatchError::io(&path, e))?;
-        Ok(Journal::open(path, file))
+        Ok(Journal::open(path, schema, file))
     }
 
-    fn open(path: PathBuf, file: File) -> Journal {
+    fn open(path: PathBuf, schema: &Schema, file: File) -> Journal {
         Journal {
             path,
+            schema: schema.clone(),
             inner: Mutex::new(Inner {
                 file,
                 buffer: Vec::new(),
@@ -180,12 +187,14 @@ impl Journal {
         }
     }
 
-    /// Opens the journal in `dir` to go on with it: checks its header against `header` and
-    /// each row against `scope`, and returns the rows recorded, as `(cell, row)`. `Ok(None)`
-    /// when `dir` holds no journal (or not even its whole first lines): start afresh.
+    /// Opens the journal in `dir` to go on with it: checks its header against `header`, its
+    /// columns against `schema` and each row against `scope`, and returns the rows recorded,
+    /// as `(cell, row)`. `Ok(None)` when `dir` holds no journal (or not even its whole first
+    /// lines): start afresh.
     pub fn resume(
         dir: &Path,
         header: &Header,
+        schema: &Schema,
         scope: &Scope,
     ) -> Result<Option<Resumed>, BatchError> {
         let path = dir.join(JOURNAL_FILE);
@@ -238,7 +247,7 @@ impl Journal {
         if names.is_empty() {
             return Ok(None);
         }
-        if names.iter().ne(codec::columns(Layout::Journal)) {
+        if names.iter().ne(codec::columns(Layout::Journal, schema)) {
             return Err(journal_error(
                 &path,
                 "line 2 does not hold the journal's column names".to_string(),
@@ -265,7 +274,7 @@ impl Journal {
             .map_err(|e| BatchError::io(&path, e))?;
         std::io::Seek::seek(&mut file, std::io::SeekFrom::End(0))
             .map_err(|e| BatchError::io(&path, e))?;
-        Ok(Some((Journal::open(path, file), rows)))
+        Ok(Some((Journal::open(path, schema, file), rows)))
     }
 
     fn lock(&self) -> MutexGuard<'_, Inner> {
@@ -277,7 +286,7 @@ impl Journal {
 
     /// Appends the row of a finished run (buffered; see the module docs).
     pub fn record(&self, cell: usize, row: &RunRow) {
-        let line = line_bytes(cell, row);
+        let line = line_bytes(&self.schema, cell, row);
         let mut inner = self.lock();
         match line {
             Ok(line) => inner.buffer.extend_from_slice(&line),
@@ -332,6 +341,7 @@ mod tests {
             run_index,
             seed: run_seed(5, "s", run_index),
             suspect_real: Some(run_index % 2 == 0),
+            drawn: vec![("suspect.s_m".to_string(), 20.0 + x / 7.0)],
             outcome: Outcome::Ok(Metrics {
                 collision: run_index == 1,
                 impact_speed: x / 3.0,
@@ -348,6 +358,7 @@ mod tests {
                 solve_us_max: 13,
                 suspect_real: run_index % 2 == 0,
                 time_to_cross: (run_index % 3 == 0).then_some(x / 7.0),
+                ..Metrics::default()
             }),
         }
     }
@@ -357,6 +368,13 @@ mod tests {
             config: "00ff".to_string(),
             shard: Shard { k: 2, n: 3 },
             version: "v 1 (abc)".to_string(),
+        }
+    }
+
+    fn schema() -> Schema {
+        Schema {
+            draws: vec!["suspect.s_m".to_string()],
+            axes: Vec::new(),
         }
     }
 
@@ -373,7 +391,7 @@ mod tests {
     #[test]
     fn rows_read_back_bit_for_bit_and_a_torn_line_is_dropped() {
         let dir = tempfile::tempdir().expect("tmp");
-        let journal = Journal::create(dir.path(), &header()).expect("created");
+        let journal = Journal::create(dir.path(), &header(), &schema()).expect("created");
         let failed = RunRow {
             outcome: Outcome::Failed("panicked: a, \"b\"\nc\rd".to_string()),
             suspect_real: None,
@@ -390,7 +408,7 @@ mod tests {
         let whole = bytes.len();
         bytes.extend_from_slice(b"0,s,B,10,123,true,ok,fal");
         std::fs::write(&path, &bytes).expect("write");
-        let (journal, rows) = Journal::resume(dir.path(), &header(), &scope())
+        let (journal, rows) = Journal::resume(dir.path(), &header(), &schema(), &scope())
             .expect("resumes")
             .expect("a journal");
         assert_eq!(rows, written.to_vec());
@@ -404,7 +422,7 @@ mod tests {
         assert_eq!(std::fs::metadata(&path).expect("meta").len(), whole as u64);
         journal.record(0, &row(13, 2.0));
         journal.finish().expect("flushed");
-        let (_, again) = Journal::resume(dir.path(), &header(), &scope())
+        let (_, again) = Journal::resume(dir.path(), &header(), &schema(), &scope())
             .expect("resumes")
             .expect("a journal");
         assert_eq!(again.len(), 4);
@@ -414,7 +432,7 @@ mod tests {
     #[test]
     fn another_configuration_or_a_foreign_row_is_refused() {
         let dir = tempfile::tempdir().expect("tmp");
-        Journal::create(dir.path(), &header())
+        Journal::create(dir.path(), &header(), &schema())
             .expect("created")
             .finish()
             .expect("flushed");
@@ -422,7 +440,7 @@ mod tests {
             config: "00fe".to_string(),
             ..header()
         };
-        let err = Journal::resume(dir.path(), &other, &scope())
+        let err = Journal::resume(dir.path(), &other, &schema(), &scope())
             .err()
             .expect("refused")
             .to_string();
@@ -434,16 +452,16 @@ mod tests {
             shard: Shard { k: 1, n: 3 },
             ..header()
         };
-        let err = Journal::resume(dir.path(), &moved, &scope())
+        let err = Journal::resume(dir.path(), &moved, &schema(), &scope())
             .err()
             .expect("refused")
             .to_string();
         assert!(err.contains("another shard (2/3; this run: 1/3)"), "{err}");
         // Run 3 is in shard 1/3 (3 mod 3 = 0), not in 2/3.
-        let journal = Journal::create(dir.path(), &header()).expect("created");
+        let journal = Journal::create(dir.path(), &header(), &schema()).expect("created");
         journal.record(0, &row(3, 1.0));
         journal.finish().expect("flushed");
-        let err = Journal::resume(dir.path(), &header(), &scope())
+        let err = Journal::resume(dir.path(), &header(), &schema(), &scope())
             .err()
             .expect("refused")
             .to_string();
@@ -451,10 +469,25 @@ mod tests {
             err.contains("line 3: run 3 is not a run of shard 2/3"),
             "{err}"
         );
+        // Another schema (a scenario that draws another field) is refused.
+        let drawn = Schema {
+            draws: vec!["sensor.clutter_mean".to_string()],
+            axes: Vec::new(),
+        };
+        let err = Journal::resume(dir.path(), &header(), &drawn, &scope())
+            .err()
+            .expect("refused")
+            .to_string();
+        assert!(
+            err.contains("line 2 does not hold the journal's column names"),
+            "{err}"
+        );
         // No journal at all: start afresh.
         let empty = tempfile::tempdir().expect("tmp");
-        assert!(Journal::resume(empty.path(), &header(), &scope())
-            .expect("fine")
-            .is_none());
+        assert!(
+            Journal::resume(empty.path(), &header(), &schema(), &scope())
+                .expect("fine")
+                .is_none()
+        );
     }
 }

@@ -1,9 +1,12 @@
 //! The text of `summary.md`: the estimates of [`crate::summary`] as tables for reading, one
-//! column per metric in the reading order of the metric table ([`Metric::READING`]).
+//! column per metric in the reading order of the metric table ([`Metric::READING`]), and the
+//! split rates of [`SPLITS`].
 
 use std::fmt::Write as _;
 
-use crate::metric::Metric;
+use phantasis_scenario::set_flags;
+
+use crate::metric::{Metric, SPLITS};
 use crate::row::Batch;
 use crate::stats::{Mean, PairedRate, Rate};
 use crate::summary::{Group, Paired, Summary};
@@ -99,9 +102,9 @@ pub fn markdown(batch: &Batch, summary: &Summary) -> String {
         "{} runs per scenario, base seed {}; {} of {} runs finished, {} failed. \
          Intervals are 95 %: Wilson for rates, Student t for means, Newcombe's hybrid score \
          for paired rate differences (pp: percentage points), with McNemar's exact p on the \
-         discordant pairs. `phantasis run FILE --plan P --seed SEED` reproduces any row of \
-         `runs.csv`; `timing.csv` (wall-clock solve times) is the only file that differs \
-         between two runs of this command.\n",
+         discordant pairs. `phantasis run FILE --plan P --seed SEED` with the row's `set` \
+         flags reproduces any row of `runs.csv`; `timing.csv` (wall-clock solve times) is the \
+         only file that differs between two runs of this command.\n",
         summary.runs,
         summary.base_seed,
         summary.runs_finished,
@@ -126,6 +129,9 @@ pub fn markdown(batch: &Batch, summary: &Summary) -> String {
             "## {} (`{}`, hash {})\n",
             s.scenario, s.file, s.content_hash
         );
+        if !s.set.is_empty() {
+            let _ = writeln!(md, "Overridden: `{}`\n", set_flags(&s.set));
+        }
         for real in [false, true] {
             let occurs = s
                 .groups
@@ -152,6 +158,45 @@ pub fn markdown(batch: &Batch, summary: &Summary) -> String {
                 let mut cells = vec![g.plan.to_string(), format!("{}{failed}", g.runs)];
                 cells.extend(Metric::READING.map(|m| group_cell(g, m)));
                 let _ = writeln!(md, "| {} |", cells.join(" | "));
+            }
+            for (metric, by) in SPLITS {
+                let groups: Vec<&Group> = s
+                    .groups
+                    .iter()
+                    .filter(|g| g.suspect_real == real)
+                    .filter(|g| {
+                        g.splits
+                            .get(metric)
+                            .is_some_and(|sp| sp.yes.n + sp.no.n > 0)
+                    })
+                    .collect();
+                if groups.is_empty() {
+                    continue;
+                }
+                let (m, b) = (metric.spec().short, by.spec().short);
+                let _ = writeln!(md, "\n{} by {b} ({truth}):\n", m);
+                let columns = [
+                    "plan".to_string(),
+                    format!("{b} runs"),
+                    format!("{m} when {b}"),
+                    format!("not {b} runs"),
+                    format!("{m} when not {b}"),
+                ];
+                header(&mut md, &columns);
+                for g in groups {
+                    let Some(sp) = g.splits.get(metric) else {
+                        continue;
+                    };
+                    let _ = writeln!(
+                        md,
+                        "| {} | {} | {} | {} | {} |",
+                        g.plan,
+                        sp.yes.n,
+                        pct(Some(&sp.yes)),
+                        sp.no.n,
+                        pct(Some(&sp.no))
+                    );
+                }
             }
             let paired: Vec<&Paired> = s.paired.iter().filter(|p| p.suspect_real == real).collect();
             if !paired.is_empty() {

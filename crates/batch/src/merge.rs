@@ -6,7 +6,7 @@
 //! given twice, missing shards (naming them), and incomplete shards (stopped, or a row missing,
 //! duplicated or outside the shard). It then sorts the union of the rows and writes what the
 //! unsharded command writes, with the same functions: `mc` records, plots and logs, or the
-//! sweep's `sweep.csv` and figures. The global `k` worst runs of a plan are among the union
+//! sweep's `sweep.csv`, figures and `runs.csv`. The global `k` worst runs of a plan are among the union
 //! of each shard's `k` worst (the ranking is a total order), so the worst-run logs are copied
 //! from the shard that ran them; a log is a function of its run, so the bytes are those of
 //! the unsharded batch. `timing.csv` is the union of the shards' wall-clock solve times: like
@@ -51,7 +51,7 @@ struct ShardFile {
 
 impl ShardFile {
     /// Opens `dir/name` and checks that its first line holds `columns`.
-    fn open(dir: &Path, name: &str, columns: &[&str]) -> Result<ShardFile, BatchError> {
+    fn open<C: AsRef<str>>(dir: &Path, name: &str, columns: &[C]) -> Result<ShardFile, BatchError> {
         let path = dir.join(name);
         let mut reader = csv::ReaderBuilder::new()
             .flexible(true)
@@ -61,7 +61,7 @@ impl ShardFile {
             .headers()
             .map_err(|e| refused(format!("{}: line 1: {e}", path.display())))?
             .clone();
-        if headers.iter().ne(columns.iter().copied()) {
+        if headers.iter().ne(columns.iter().map(AsRef::as_ref)) {
             return Err(refused(format!(
                 "{}: line 1: not the expected column names",
                 path.display()
@@ -102,8 +102,10 @@ fn read_rows(dir: &Path, manifest: &Manifest) -> Result<Vec<(usize, RunRow)>, Ba
             .decode()
             .map_err(|m| refused(format!("{}: line {line}: {m}", file.display())))
     };
+    let schema = manifest.config.schema();
     if manifest.config.sweep.is_some() {
-        let file = ShardFile::open(dir, SWEEP_RUNS_FILE, &codec::columns(Layout::Journal))?;
+        let columns = codec::columns(Layout::Journal, &schema);
+        let file = ShardFile::open(dir, SWEEP_RUNS_FILE, &columns)?;
         let path = file.path.clone();
         return file
             .rows()?
@@ -111,7 +113,7 @@ fn read_rows(dir: &Path, manifest: &Manifest) -> Result<Vec<(usize, RunRow)>, Ba
             .map(|(line, fields)| decode(&path, *line, fields))
             .collect();
     }
-    let runs = ShardFile::open(dir, "runs.csv", &codec::columns(Layout::Runs))?;
+    let runs = ShardFile::open(dir, "runs.csv", &codec::columns(Layout::Runs, &schema))?;
     let timing = ShardFile::open(dir, "timing.csv", &TIMING_COLUMNS)?;
     let (runs_path, timing_path) = (runs.path.clone(), timing.path.clone());
     let mut times = timing.rows()?.into_iter();
@@ -292,7 +294,14 @@ pub fn merge(
         None => {
             let planned = (scope.scenarios.len() * config.plans.len()) as u64 * config.runs;
             let rows = all.into_iter().map(|(_, r)| r).collect();
-            let batch = Batch::new(settings, config.scenarios.clone(), rows, planned, false);
+            let batch = Batch::new(
+                settings,
+                config.scenarios.clone(),
+                config.draws.clone(),
+                rows,
+                planned,
+                false,
+            );
             // The logs to copy, each from the shard that ran it; all found before writing.
             let mut logs = Vec::new();
             for row in logged_runs(&batch) {
@@ -324,7 +333,6 @@ pub fn merge(
             let grid = sweep_config
                 .grid()
                 .map_err(|m| refused(format!("sweep grid: {m}")))?;
-            let scenario_prior = sweep_config.prior().map_err(refused)?;
             let planned = config.plans.len() as u64 * config.runs;
             let mut per_cell: Vec<Vec<RunRow>> = vec![Vec::new(); scope.cells];
             for (cell, row) in all {
@@ -336,19 +344,25 @@ pub fn merge(
                     Batch::new(
                         settings.clone(),
                         config.scenarios.clone(),
+                        config.draws.clone(),
                         rows,
                         planned,
                         false,
                     )
                 })
                 .collect();
+            let Some(scenario) = config.scenarios.first() else {
+                return Err(refused(format!(
+                    "{}: a sweep of no scenario",
+                    shards[0].0.display()
+                )));
+            };
             let swept = Swept {
-                scenario: scope.scenarios.first().map_or("", String::as_str),
-                scenario_prior,
+                scenario,
                 settings: &settings,
                 grid: &grid,
             };
-            let merged = assemble(swept, &batches, false);
+            let merged = assemble(swept, batches, false);
             let written = write_sweep(&merged, out)?;
             remove_manifest(out)?;
             Ok((Merged::Sweep(merged), written))

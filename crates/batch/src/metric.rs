@@ -10,8 +10,15 @@
 //! runner, and here a variant, its place in [`Metric::ALL`] (and in [`Metric::READING`] to be
 //! shown in `summary.md`), and its [`Spec`].
 //!
-//! A metric's kind is its [`Access`]: a yes/no outcome is summarized as a rate, a number or a
-//! count per run as the mean of its finite values (a number a run does not have is left out).
+//! A metric's kind is its [`Access`]: a yes/no outcome is summarized as a rate (over the runs
+//! that have it), a number or a count per run as the mean of its finite values (a number a
+//! run does not have is left out).
+//!
+//! The diagnostics of a run (`phantasis_runner::diagnostics`: the suspect's detection,
+//! listing and confirmation, plan-Z fallbacks by reason, `avoidable`) are metrics of the
+//! table too, so the records, the journal, the shards, the merge and `summary.json` carry
+//! them; the regression gate does not compare them and `summary.md` shows them only as the
+//! split of [`SPLITS`].
 
 use phantasis_runner::metrics::Metrics;
 
@@ -42,6 +49,33 @@ pub enum Metric {
     PlanZCount,
     /// Time the ego's rear passed the far edge of the last conflict zone, s.
     TimeToCross,
+    /// A full brake from the state at the suspect's entry into the object list could stop
+    /// before it (real suspects only).
+    Avoidable,
+    /// Time of the suspect's first detection, s.
+    DetectT,
+    /// Distance of the suspect's rear ahead of the ego's front at its first detection, m.
+    DetectDist,
+    /// Time to collision at the suspect's first detection, s.
+    DetectTtc,
+    /// Time the suspect entered the planner's object list, s.
+    ListedT,
+    /// Distance of the suspect's rear ahead of the ego's front at its listing, m.
+    ListedDist,
+    /// Time to collision at the suspect's listing, s.
+    ListedTtc,
+    /// Time the suspect's existence first reached `p_confirm`, s.
+    ConfirmT,
+    /// Times the suspect's track was lost and born again.
+    TrackRebirths,
+    /// Plan-Z fallbacks of an infeasible request.
+    PlanZInfeasible,
+    /// Plan-Z fallbacks of a failed solve.
+    PlanZSolver,
+    /// Plan-Z fallbacks while holding at standstill.
+    PlanZStandstill,
+    /// Replans whose rows the planner relaxed within its noise tolerance.
+    RelaxedCount,
 }
 
 /// Which direction of a metric is worse.
@@ -85,6 +119,14 @@ pub enum Access {
         /// Writes it.
         set: fn(&mut Metrics, Option<f64>),
     },
+    /// A yes/no outcome that a run may not have, summarized as a rate over the runs that
+    /// have it.
+    OptionalFlag {
+        /// Reads it.
+        get: fn(&Metrics) -> Option<bool>,
+        /// Writes it.
+        set: fn(&mut Metrics, Option<bool>),
+    },
 }
 
 /// Everything the result files need to know of one metric.
@@ -113,9 +155,13 @@ pub struct Spec {
     pub gated: bool,
 }
 
+/// Rates of `summary.json` and `summary.md` split by another yes/no metric: the rate of the
+/// first among the runs where the second holds, and among those where it does not.
+pub const SPLITS: [(Metric, Metric); 1] = [(Metric::Collision, Metric::Avoidable)];
+
 impl Metric {
     /// Every metric, in the column order of `runs.csv` and the key order of `summary.json`.
-    pub const ALL: [Metric; 12] = [
+    pub const ALL: [Metric; 25] = [
         Metric::Collision,
         Metric::ImpactSpeed,
         Metric::MinGap,
@@ -128,10 +174,23 @@ impl Metric {
         Metric::TimeLost,
         Metric::PlanZCount,
         Metric::TimeToCross,
+        Metric::Avoidable,
+        Metric::DetectT,
+        Metric::DetectDist,
+        Metric::DetectTtc,
+        Metric::ListedT,
+        Metric::ListedDist,
+        Metric::ListedTtc,
+        Metric::ConfirmT,
+        Metric::TrackRebirths,
+        Metric::PlanZInfeasible,
+        Metric::PlanZSolver,
+        Metric::PlanZStandstill,
+        Metric::RelaxedCount,
     ];
 
     /// The columns of `summary.md`, in reading order: the outcomes, then the means a reader
-    /// compares first.
+    /// compares first (the diagnostics are left to `runs.csv` and `summary.json`).
     pub const READING: [Metric; 12] = [
         Metric::Collision,
         Metric::HarshBrake,
@@ -149,7 +208,7 @@ impl Metric {
 
     /// The metric's facts.
     pub const fn spec(self) -> Spec {
-        use Access::{Count, Flag, Number, Optional};
+        use Access::{Count, Flag, Number, Optional, OptionalFlag};
         // What most metrics share; each one names its access.
         const BASE: Spec = Spec {
             name: "",
@@ -165,6 +224,11 @@ impl Metric {
             paired: false,
             swept: false,
             gated: true,
+        };
+        // What the diagnostics share: not compared by the regression gate.
+        const DIAGNOSTIC: Spec = Spec {
+            gated: false,
+            ..BASE
         };
         match self {
             Metric::Collision => Spec {
@@ -315,6 +379,160 @@ impl Metric {
                 gated: false,
                 ..BASE
             },
+            Metric::Avoidable => Spec {
+                name: "avoidable",
+                access: OptionalFlag {
+                    get: |m| m.diagnostics.avoidable,
+                    set: |m, v| m.diagnostics.avoidable = v,
+                },
+                worse: Worse::Lower,
+                short: "avoidable",
+                title: "avoidable rate",
+                ..DIAGNOSTIC
+            },
+            Metric::DetectT => Spec {
+                name: "detect_t",
+                access: Optional {
+                    get: |m| m.diagnostics.detect_t,
+                    set: |m, v| m.diagnostics.detect_t = v,
+                },
+                short: "first detection",
+                title: "time of the first detection",
+                unit: "s",
+                counted: Some("detected"),
+                ..DIAGNOSTIC
+            },
+            Metric::DetectDist => Spec {
+                name: "detect_dist",
+                access: Optional {
+                    get: |m| m.diagnostics.detect_dist,
+                    set: |m, v| m.diagnostics.detect_dist = v,
+                },
+                worse: Worse::Lower,
+                short: "distance at first detection",
+                title: "distance at the first detection",
+                unit: "m",
+                counted: Some("detected"),
+                ..DIAGNOSTIC
+            },
+            Metric::DetectTtc => Spec {
+                name: "detect_ttc",
+                access: Optional {
+                    get: |m| m.diagnostics.detect_ttc,
+                    set: |m, v| m.diagnostics.detect_ttc = v,
+                },
+                worse: Worse::Lower,
+                short: "TTC at first detection",
+                title: "time to collision at the first detection",
+                unit: "s",
+                counted: Some("finite"),
+                ..DIAGNOSTIC
+            },
+            Metric::ListedT => Spec {
+                name: "listed_t",
+                access: Optional {
+                    get: |m| m.diagnostics.listed_t,
+                    set: |m, v| m.diagnostics.listed_t = v,
+                },
+                short: "listed",
+                title: "time of the entry into the object list",
+                unit: "s",
+                counted: Some("listed"),
+                ..DIAGNOSTIC
+            },
+            Metric::ListedDist => Spec {
+                name: "listed_dist",
+                access: Optional {
+                    get: |m| m.diagnostics.listed_dist,
+                    set: |m, v| m.diagnostics.listed_dist = v,
+                },
+                worse: Worse::Lower,
+                short: "distance at listing",
+                title: "distance at the entry into the object list",
+                unit: "m",
+                counted: Some("listed"),
+                ..DIAGNOSTIC
+            },
+            Metric::ListedTtc => Spec {
+                name: "listed_ttc",
+                access: Optional {
+                    get: |m| m.diagnostics.listed_ttc,
+                    set: |m, v| m.diagnostics.listed_ttc = v,
+                },
+                worse: Worse::Lower,
+                short: "TTC at listing",
+                title: "time to collision at the entry into the object list",
+                unit: "s",
+                counted: Some("finite"),
+                ..DIAGNOSTIC
+            },
+            Metric::ConfirmT => Spec {
+                name: "confirm_t",
+                access: Optional {
+                    get: |m| m.diagnostics.confirm_t,
+                    set: |m, v| m.diagnostics.confirm_t = v,
+                },
+                short: "confirmed",
+                title: "time existence reached p_confirm",
+                unit: "s",
+                counted: Some("confirmed"),
+                ..DIAGNOSTIC
+            },
+            Metric::TrackRebirths => Spec {
+                name: "track_rebirths",
+                access: Count {
+                    get: |m| m.diagnostics.track_rebirths,
+                    set: |m, v| m.diagnostics.track_rebirths = v,
+                },
+                short: "track rebirths",
+                title: "rebirths of the suspect's track",
+                unit: "per run",
+                ..DIAGNOSTIC
+            },
+            Metric::PlanZInfeasible => Spec {
+                name: "plan_z_infeasible",
+                access: Count {
+                    get: |m| m.diagnostics.plan_z_infeasible,
+                    set: |m, v| m.diagnostics.plan_z_infeasible = v,
+                },
+                short: "plan Z infeasible",
+                title: "plan-Z fallbacks of infeasible requests",
+                unit: "per run",
+                ..DIAGNOSTIC
+            },
+            Metric::PlanZSolver => Spec {
+                name: "plan_z_solver",
+                access: Count {
+                    get: |m| m.diagnostics.plan_z_solver,
+                    set: |m, v| m.diagnostics.plan_z_solver = v,
+                },
+                short: "plan Z solver",
+                title: "plan-Z fallbacks of failed solves",
+                unit: "per run",
+                ..DIAGNOSTIC
+            },
+            Metric::PlanZStandstill => Spec {
+                name: "plan_z_standstill",
+                access: Count {
+                    get: |m| m.diagnostics.plan_z_standstill,
+                    set: |m, v| m.diagnostics.plan_z_standstill = v,
+                },
+                short: "plan Z standstill",
+                title: "plan-Z fallbacks at standstill",
+                unit: "per run",
+                ..DIAGNOSTIC
+            },
+            Metric::RelaxedCount => Spec {
+                name: "relaxed_count",
+                access: Count {
+                    get: |m| m.diagnostics.relaxed_count,
+                    set: |m, v| m.diagnostics.relaxed_count = v,
+                },
+                short: "relaxed",
+                title: "replans with relaxed rows",
+                unit: "per run",
+                ..DIAGNOSTIC
+            },
         }
     }
 
@@ -330,13 +548,18 @@ impl Metric {
 
     /// Whether it is a yes/no outcome, summarized as a rate.
     pub fn is_rate(self) -> bool {
-        matches!(self.spec().access, Access::Flag { .. })
+        matches!(
+            self.spec().access,
+            Access::Flag { .. } | Access::OptionalFlag { .. }
+        )
     }
 
-    /// A yes/no outcome of `m` (`None` for a metric that is a number).
+    /// A yes/no outcome of `m` (`None` for a metric that is a number, or an outcome the
+    /// run does not have).
     pub fn outcome(self, m: &Metrics) -> Option<bool> {
         match self.spec().access {
             Access::Flag { get, .. } => Some(get(m)),
+            Access::OptionalFlag { get, .. } => get(m),
             _ => None,
         }
     }
@@ -349,7 +572,7 @@ impl Metric {
             Access::Number { get, .. } => get(m),
             Access::Count { get, .. } => f64::from(get(m)),
             Access::Optional { get, .. } => get(m).unwrap_or(f64::NAN),
-            Access::Flag { .. } => f64::NAN,
+            Access::Flag { .. } | Access::OptionalFlag { .. } => f64::NAN,
         }
     }
 
@@ -390,12 +613,20 @@ mod tests {
 
     #[test]
     fn every_metric_is_listed_once_in_each_order() {
-        for order in [Metric::ALL, Metric::READING] {
-            let mut sorted = order.to_vec();
-            sorted.sort();
-            sorted.dedup();
-            assert_eq!(sorted, Metric::ALL.to_vec());
-        }
+        let mut all = Metric::ALL.to_vec();
+        all.sort();
+        all.dedup();
+        assert_eq!(all.len(), Metric::ALL.len());
+        // summary.md shows every metric that is compared, each once.
+        let mut reading = Metric::READING.to_vec();
+        reading.sort();
+        reading.dedup();
+        assert_eq!(reading.len(), Metric::READING.len());
+        let shown: Vec<Metric> = Metric::ALL
+            .into_iter()
+            .filter(|m| m.spec().gated || m.spec().paired || m.spec().swept)
+            .collect();
+        assert!(shown.iter().all(|m| reading.contains(m)), "{shown:?}");
         for m in Metric::ALL {
             assert_eq!(Metric::named(m.name()), Some(m));
         }
@@ -422,6 +653,10 @@ mod tests {
                 Access::Optional { get, set } => {
                     set(&mut written, Some(2.5));
                     assert_eq!(get(&written), Some(2.5), "{m:?}");
+                }
+                Access::OptionalFlag { get, set } => {
+                    set(&mut written, Some(true));
+                    assert_eq!(get(&written), Some(true), "{m:?}");
                 }
             }
             let changed: Vec<Metric> = Metric::ALL

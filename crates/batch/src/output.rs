@@ -5,17 +5,21 @@
 //! ([`crate::markdown`]), `plots/<scenario>.svg`
 //! ([`crate::plots`]) and `logs/<scenario>_<plan>_seed<seed>.mcap` ([`crate::worst`]); older
 //! `.svg` files in `plots/` and `.mcap` files in `logs/` are removed first, so the directory
-//! describes one batch. A sweep directory holds `sweep.csv` ([`crate::sweep_csv`]) and its
-//! figures ([`crate::heatmap`]); a sweep shard's, the per-run rows `sweep_runs.csv`.
+//! describes one batch. A sweep directory holds `sweep.csv` ([`crate::sweep_csv`]), its
+//! figures ([`crate::heatmap`]) and `runs.csv`, every run of every cell with the cell's
+//! values ([`crate::codec::Layout::SweepRuns`]); a sweep shard's, the per-run rows
+//! `sweep_runs.csv`.
 
 use std::path::{Path, PathBuf};
 
 use phantasis_model::Policy;
 
-use crate::codec::{self, Layout, Line};
+use phantasis_scenario::{set_flags, Override};
+
+use crate::codec::{self, Layout, Line, Schema};
 use crate::error::BatchError;
 use crate::files::{create_dir, remove_with_extension, write_atomic};
-use crate::heatmap::{advantage_map, rate_heatmaps, HEATMAPS};
+use crate::heatmap::{advantage_map, line_plot, rate_heatmaps, HEATMAPS};
 use crate::markdown::markdown;
 use crate::plots::write_plots;
 use crate::records::write_records;
@@ -59,46 +63,107 @@ pub fn write_tables(batch: &Batch, out: &Path) -> Result<Vec<PathBuf>, BatchErro
     Ok(written)
 }
 
-/// Writes `sweep.csv`, a heat map per rate of [`HEATMAPS`] and (with A, B and C)
-/// `advantage.svg` into `out`; returns the files written.
+/// Writes `sweep.csv`, a heat map per rate of [`HEATMAPS`], (with A, B and C)
+/// `advantage.svg`, (for a grid of one axis) `lines.svg`, and `runs.csv` into `out`; returns
+/// the files written.
 pub fn write_sweep(sweep: &Sweep, out: &Path) -> Result<Vec<PathBuf>, BatchError> {
     create_dir(out)?;
-    let mut files = vec![(out.join("sweep.csv"), csv_text(sweep)?)];
-    let figure = |name: String, svg: Result<String, String>| {
+    let mut files = vec![(out.join("sweep.csv"), csv_text(sweep)?.into_bytes())];
+    let figure = |name: &str, svg: Result<String, String>| {
         let path = out.join(name);
-        svg.map(|svg| (path.clone(), svg))
+        svg.map(|svg| (path.clone(), svg.into_bytes()))
             .map_err(|message| BatchError::Plot { path, message })
     };
     for metric in HEATMAPS {
         let name = format!("{}.svg", metric.name());
-        files.push(figure(name, rate_heatmaps(sweep, metric))?);
+        files.push(figure(&name, rate_heatmaps(sweep, metric))?);
     }
     let abc = [Policy::A, Policy::B, Policy::C]
         .iter()
         .all(|p| sweep.settings.plans().contains(p));
     if abc {
-        files.push(figure("advantage.svg".to_string(), advantage_map(sweep))?);
+        files.push(figure("advantage.svg", advantage_map(sweep))?);
     }
+    if let Some(svg) = line_plot(sweep) {
+        files.push(figure("lines.svg", svg)?);
+    }
+    files.push(sweep_runs_csv(sweep, out)?);
     let mut written = Vec::new();
-    for (path, text) in files {
-        write_atomic(&path, text.as_bytes())?;
+    for (path, bytes) in files {
+        write_atomic(&path, &bytes)?;
         written.push(path);
     }
     Ok(written)
+}
+
+/// `runs.csv` of a sweep: every run of every cell, cell by cell in grid order, with the
+/// cell's values and the `--set` flags that reproduce it.
+fn sweep_runs_csv(sweep: &Sweep, out: &Path) -> Result<(PathBuf, Vec<u8>), BatchError> {
+    let path = out.join("runs.csv");
+    let schema = Schema {
+        draws: sweep
+            .batches
+            .first()
+            .map_or(Vec::new(), |b| b.draws.clone()),
+        axes: sweep
+            .grid
+            .axes()
+            .iter()
+            .map(|a| a.path().to_string())
+            .collect(),
+    };
+    let set: Vec<Override> = sweep
+        .scenario
+        .set
+        .iter()
+        .filter_map(|a| Override::assign(a).ok())
+        .collect();
+    let cells: Vec<(Vec<String>, String)> = sweep
+        .grid
+        .cells()
+        .iter()
+        .map(|c| {
+            let flags = set_flags(&sweep.grid.assignments(c, &set));
+            (sweep.grid.shown(c), flags)
+        })
+        .collect();
+    let lines = sweep.batches.iter().zip(&cells).enumerate().flat_map(
+        |(cell, (batch, (values, flags)))| {
+            let schema = &schema;
+            batch.rows.iter().map(move |row| Line {
+                layout: Layout::SweepRuns,
+                schema,
+                cell,
+                values,
+                set: flags,
+                row,
+            })
+        },
+    );
+    let bytes = codec::csv_bytes(&path, &codec::columns(Layout::SweepRuns, &schema), lines)?;
+    Ok((path, bytes))
 }
 
 /// Writes the per-run rows of a sweep shard (`sweep_runs.csv`, cell by cell in grid order).
 pub fn write_sweep_runs(batches: &[Batch], dir: &Path) -> Result<PathBuf, BatchError> {
     create_dir(dir)?;
     let path = dir.join(SWEEP_RUNS_FILE);
+    let schema = Schema {
+        draws: batches.first().map_or(Vec::new(), |b| b.draws.clone()),
+        axes: Vec::new(),
+    };
     let rows = batches.iter().enumerate().flat_map(|(cell, b)| {
+        let schema = &schema;
         b.rows.iter().map(move |row| Line {
             layout: Layout::Journal,
+            schema,
             cell,
+            values: &[],
+            set: "",
             row,
         })
     });
-    let bytes = codec::csv_bytes(&path, &codec::columns(Layout::Journal), rows)?;
+    let bytes = codec::csv_bytes(&path, &codec::columns(Layout::Journal, &schema), rows)?;
     write_atomic(&path, &bytes)?;
     Ok(path)
 }

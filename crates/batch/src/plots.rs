@@ -86,8 +86,8 @@ const LEGEND_HEIGHT: u32 = 34;
 /// Colour of the harsh-brake marker.
 const MARKER: RGBColor = RGBColor(110, 110, 110);
 
-/// The colour of a plan, the same in every panel.
-fn plan_color(plan: &str) -> RGBColor {
+/// The colour of a plan, the same in every panel and figure.
+pub fn plan_color(plan: &str) -> RGBColor {
     match plan {
         "A" => RGBColor(214, 39, 40),
         "B" => RGBColor(31, 119, 180),
@@ -96,7 +96,8 @@ fn plan_color(plan: &str) -> RGBColor {
     }
 }
 
-fn plan_label(plan: &str) -> &'static str {
+/// A plan's name in a legend.
+pub fn plan_label(plan: &str) -> &'static str {
     match plan {
         "A" => "A (ignore)",
         "B" => "B (treat as real)",

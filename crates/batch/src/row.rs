@@ -7,10 +7,12 @@ use phantasis_scenario::Scenario;
 use serde::{Deserialize, Serialize};
 
 use crate::error::BatchError;
-use crate::grid::Cell;
 use crate::settings::Settings;
 
 /// How one run ended.
+// Nearly every row holds metrics: boxing them would cost an allocation per run to save
+// memory in the rare failed row.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum Outcome {
     /// It ran; its metrics.
@@ -33,6 +35,9 @@ pub struct RunRow {
     /// Ground truth of the suspect (from the metrics, or from drawing the instance again
     /// for a failed run; `None` if even that failed).
     pub suspect_real: Option<bool>,
+    /// The run's `[random]` draws, `(field path, value)` sorted by path (for a failed run
+    /// too; empty if even drawing failed).
+    pub drawn: Vec<(String, f64)>,
     /// Metrics or failure.
     pub outcome: Outcome,
 }
@@ -56,11 +61,11 @@ impl RunRow {
 }
 
 /// A failed run as the command line reports it: `  <scenario> plan P run R seed S: message`,
-/// or within a sweep cell `  tp X fp Y plan P run R seed S: message`.
+/// or within a sweep cell `  <cell's PATH=VALUE ...> plan P run R seed S: message`.
 #[derive(Debug, Clone, Copy)]
 pub struct FailureLine<'a> {
-    /// The sweep cell of the run, if any.
-    pub cell: Option<&'a Cell>,
+    /// The sweep cell of the run in words, if any.
+    pub cell: Option<&'a str>,
     /// The run.
     pub row: &'a RunRow,
 }
@@ -69,7 +74,7 @@ impl std::fmt::Display for FailureLine<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let r = self.row;
         match self.cell {
-            Some(cell) => write!(f, "  tp {} fp {}", cell.tp, cell.fp)?,
+            Some(cell) => write!(f, "  {cell}")?,
             None => write!(f, "  {}", r.scenario)?,
         }
         write!(
@@ -90,8 +95,10 @@ pub struct ScenarioInfo {
     pub name: String,
     /// The file as given.
     pub file: String,
-    /// [`Scenario::content_hash`].
+    /// [`Scenario::content_hash`]: of the effective text, its overrides included.
     pub content_hash: String,
+    /// Its `--set` overrides, as `PATH=VALUE` ([`Scenario::overrides`]).
+    pub set: Vec<String>,
 }
 
 /// The scenarios of a batch, sorted by name, no two of one name (their seeds and rows would
@@ -121,6 +128,7 @@ impl ScenarioSet {
                 name: s.name().to_string(),
                 file: s.origin().to_string(),
                 content_hash: s.content_hash(),
+                set: s.overrides().assignments(),
             })
             .collect();
         Ok(ScenarioSet { scenarios, infos })
@@ -149,6 +157,9 @@ pub struct Batch {
     pub settings: Settings,
     /// Its scenarios, sorted by name.
     pub scenarios: Vec<ScenarioInfo>,
+    /// The field paths its scenarios draw from `[random]`, sorted: the draw columns of its
+    /// rows.
+    pub draws: Vec<String>,
     /// Rows of the runs that finished or failed, sorted by scenario name, plan, run index.
     pub rows: Vec<RunRow>,
     /// Runs the batch was asked for (scenarios × plans × runs of its shard).
@@ -162,6 +173,7 @@ impl Batch {
     pub fn new(
         settings: Settings,
         scenarios: Vec<ScenarioInfo>,
+        draws: Vec<String>,
         mut rows: Vec<RunRow>,
         planned: u64,
         interrupted: bool,
@@ -170,6 +182,7 @@ impl Batch {
         Batch {
             settings,
             scenarios,
+            draws,
             rows,
             planned,
             interrupted,

@@ -14,9 +14,9 @@
 //! - `mc`: the records, plots and worst-run logs of the batch (also of an interrupted one,
 //!   which says so), then `shard.json` for a shard (complete or not) or the removal of an old
 //!   one; the journal is removed once an uninterrupted batch is written.
-//! - `sweep`: nothing when interrupted (the journal holds what finished); else `sweep.csv`
-//!   and its figures, or for a shard its per-run rows `sweep_runs.csv` and `shard.json`; then
-//!   the journal is removed.
+//! - `sweep`: nothing when interrupted (the journal holds what finished); else `sweep.csv`,
+//!   its figures and `runs.csv`, or for a shard its per-run rows `sweep_runs.csv` and
+//!   `shard.json`; then the journal is removed.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -89,9 +89,10 @@ impl<'a> Session<'a> {
             version: place.version.to_string(),
         };
         let scope = config.scope().map_err(BatchError::Refused)?;
+        let schema = config.schema();
         let out = place.out;
         let resumed = if place.resume {
-            Journal::resume(out, &header, &scope)
+            Journal::resume(out, &header, &schema, &scope)
                 .map_err(|e| BatchError::Refused(format!("--resume: {e}")))?
         } else {
             None
@@ -102,7 +103,7 @@ impl<'a> Session<'a> {
         let resumed_nothing = place.resume && resumed.is_none();
         let (journal, recorded) = match resumed {
             Some(found) => found,
-            None => (Journal::create(out, &header)?, Vec::new()),
+            None => (Journal::create(out, &header, &schema)?, Vec::new()),
         };
         Ok(Session {
             work,
@@ -149,7 +150,7 @@ impl<'a> Session<'a> {
         let interrupted = batches.iter().any(|b| b.interrupted);
         let out = place.out;
         let manifest = |complete| Manifest::new(config.clone(), shard, place.version, complete);
-        let Some(grid) = work.grid else {
+        let Some(grid) = work.grid() else {
             let batch = batches.swap_remove(0);
             let mut written = write_results(&batch, work.scenarios, out)?;
             match place.shard {
@@ -161,13 +162,15 @@ impl<'a> Session<'a> {
             }
             return Ok(Finished::Mc { batch, written });
         };
+        let Some(scenario) = work.scenarios.infos().first() else {
+            return Err(BatchError::Refused("a sweep runs one scenario".to_string()));
+        };
         let swept = Swept {
-            scenario: work.scenarios.infos().first().map_or("", |s| &s.name),
-            scenario_prior: work.scenario_prior(),
+            scenario,
             settings: work.settings,
             grid,
         };
-        let sweep = assemble(swept, &batches, interrupted);
+        let sweep = assemble(swept, batches, interrupted);
         if interrupted {
             return Ok(Finished::Sweep {
                 sweep,
@@ -175,7 +178,10 @@ impl<'a> Session<'a> {
             });
         }
         let written = match place.shard {
-            Some(_) => vec![write_sweep_runs(&batches, out)?, manifest(true).write(out)?],
+            Some(_) => vec![
+                write_sweep_runs(&sweep.batches, out)?,
+                manifest(true).write(out)?,
+            ],
             None => {
                 remove_manifest(out)?;
                 write_sweep(&sweep, out)?

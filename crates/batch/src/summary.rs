@@ -6,7 +6,8 @@
 //! metric of the table ([`Metric::ALL`]) is estimated: a rate with its Wilson 95 % interval,
 //! a mean with its Student t 95 % interval over the finite values. Paired comparisons are
 //! every later plan minus every earlier one (C − A, C − B, B − A) over the run indices where
-//! both finished, split by `suspect_real`.
+//! both finished, split by `suspect_real`. The rates of [`crate::metric::SPLITS`] are split
+//! by their second metric (the collision rate by `avoidable`).
 
 use std::collections::BTreeMap;
 
@@ -14,7 +15,7 @@ use phantasis_model::Policy;
 use phantasis_runner::metrics::Metrics;
 use serde::Serialize;
 
-use crate::estimate::{self, Estimates};
+use crate::estimate::{self, Estimates, Split};
 use crate::metric::Metric;
 use crate::row::{Batch, RunRow};
 use crate::stats::{Mean, PairedRate, Rate};
@@ -54,8 +55,11 @@ pub struct ScenarioSummary {
     pub scenario: String,
     /// The file as given.
     pub file: String,
-    /// Hash of the file's bytes.
+    /// Hash of the effective text (the file's bytes when nothing is overridden).
     pub content_hash: String,
+    /// The `--set` overrides of the scenario, as `PATH=VALUE`: `phantasis run FILE --plan P
+    /// --seed SEED` with them reproduces any of its rows.
+    pub set: Vec<String>,
     /// One per plan × `suspect_real`.
     pub groups: Vec<Group>,
     /// Paired differences between plans on the same seeds.
@@ -77,6 +81,8 @@ pub struct Group {
     pub rates: Estimates<Rate>,
     /// Means with Student t intervals, one per number.
     pub means: Estimates<Mean>,
+    /// Rates split by another yes/no metric (the collision rate by `avoidable`).
+    pub splits: Estimates<Split>,
 }
 
 /// Plan minus baseline on the seeds where both finished.
@@ -137,6 +143,7 @@ pub fn summarize(batch: &Batch) -> Summary {
                         failed,
                         rates,
                         means,
+                        splits: estimate::splits(&runs),
                     });
                 }
                 for (i, &first) in plans.iter().enumerate().rev() {
@@ -149,6 +156,7 @@ pub fn summarize(batch: &Batch) -> Summary {
                 scenario: info.name.clone(),
                 file: info.file.clone(),
                 content_hash: info.content_hash.clone(),
+                set: info.set.clone(),
                 groups,
                 paired,
             }

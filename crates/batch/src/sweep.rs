@@ -1,12 +1,16 @@
 //! The summary of a sweep: per cell × plan, the estimates of the swept metrics
 //! ([`Spec::swept`](crate::metric::Spec::swept)) over all runs, the runs with a phantom
-//! suspect and those with a real one, and whether C's advantage holds in a cell.
+//! suspect and those with a real one, the paired differences of the plan minus each earlier
+//! plan on the same seeds, and whether C's advantage holds in a cell.
 //!
 //! The world of run `i` is drawn from `run_seed(base, scenario, i)` in every cell exactly as
-//! `mc` draws it, and the detector's per-cycle draws come from the same seed, so every cell
-//! and every plan sees the same worlds and the same random numbers: the cells are paired, and
-//! a difference between two cells is the effect of the rates alone. The sweep of a run and
-//! the merge of its shards build their summary with the same function ([`assemble`]).
+//! `mc` draws it (a field a cell overrides is fixed, its draw discarded: see the scenario
+//! crate), and the detector's per-cycle draws come from the same seed, so every cell and
+//! every plan sees the same worlds and the same random numbers: the cells are paired, and a
+//! difference between two cells is the effect of the swept values alone. The sweep of a run
+//! and the merge of its shards build their summary with the same function ([`assemble`]).
+
+use std::collections::BTreeMap;
 
 use phantasis_model::Policy;
 use phantasis_runner::metrics::Metrics;
@@ -14,9 +18,20 @@ use phantasis_runner::metrics::Metrics;
 use crate::estimate::{self, Estimates};
 use crate::grid::{Cell, Grid};
 use crate::metric::Metric;
-use crate::row::{Batch, FailureLine, RunRow};
+use crate::row::{Batch, FailureLine, RunRow, ScenarioInfo};
 use crate::settings::Settings;
-use crate::stats::{Mean, Rate};
+use crate::stats::{Mean, PairedRate, Rate};
+
+/// The run sets of a cell: all runs, those with a phantom suspect, those with a real one.
+pub const SETS: [(&str, Option<bool>); 3] = [
+    ("all", None),
+    ("phantom", Some(false)),
+    ("real", Some(true)),
+];
+
+fn swept() -> impl Iterator<Item = Metric> {
+    Metric::ALL.into_iter().filter(|m| m.spec().swept)
+}
 
 /// The estimates of one run set (all runs, phantom-suspect runs or real-suspect runs).
 #[derive(Debug, Clone, PartialEq)]
@@ -31,8 +46,7 @@ pub struct SetSummary {
 
 impl SetSummary {
     fn of(runs: &[&Metrics]) -> SetSummary {
-        let swept = Metric::ALL.into_iter().filter(|m| m.spec().swept);
-        let (rates, means) = estimate::of_runs(runs, swept);
+        let (rates, means) = estimate::of_runs(runs, swept());
         SetSummary {
             n: runs.len() as u64,
             rates,
@@ -46,6 +60,17 @@ impl SetSummary {
     }
 }
 
+/// A plan minus an earlier one in one run set, on the seeds where both finished.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairedSet {
+    /// Seeds where both finished.
+    pub pairs: u64,
+    /// Differences of the swept rates (Newcombe's hybrid score 95 %).
+    pub rates: Estimates<PairedRate>,
+    /// Means of the per-seed differences of the swept numbers (Student t 95 %).
+    pub means: Estimates<Mean>,
+}
+
 /// One row of `sweep.csv`: one cell × plan.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CellRow {
@@ -55,29 +80,45 @@ pub struct CellRow {
     pub plan: Policy,
     /// Runs that failed (left out of every estimate).
     pub failed: u64,
-    /// All finished runs.
-    pub all: SetSummary,
+    /// The estimates of each run set of [`SETS`], in order.
+    pub sets: [SetSummary; 3],
+    /// The plan minus each earlier plan of the sweep (its baseline), per run set of
+    /// [`SETS`].
+    pub minus: Vec<(Policy, [PairedSet; 3])>,
+}
+
+impl CellRow {
     /// Finished runs with a phantom suspect.
-    pub phantom: SetSummary,
+    pub fn phantom(&self) -> &SetSummary {
+        &self.sets[1]
+    }
+
     /// Finished runs with a real suspect.
-    pub real: SetSummary,
+    pub fn real(&self) -> &SetSummary {
+        &self.sets[2]
+    }
+
+    /// All finished runs.
+    pub fn all(&self) -> &SetSummary {
+        &self.sets[0]
+    }
 }
 
 /// A finished (or interrupted) sweep.
 #[derive(Debug, Clone)]
 pub struct Sweep {
-    /// The scenario's name.
-    pub scenario: String,
+    /// The scenario, with its `--set` overrides.
+    pub scenario: ScenarioInfo,
     /// The settings it ran with.
     pub settings: Settings,
     /// The grid.
     pub grid: Grid,
-    /// The birth prior of the scenario file (the prior of cells without one).
-    pub scenario_prior: f64,
     /// Rows in grid order, plans in order within a cell.
     pub rows: Vec<CellRow>,
-    /// Failed runs with their cells, in row order.
-    pub failures: Vec<(Cell, RunRow)>,
+    /// The runs of each cell, in grid order.
+    pub batches: Vec<Batch>,
+    /// Failed runs with their cells in words, in row order.
+    pub failures: Vec<(String, RunRow)>,
     /// Whether it was stopped before every cell was done.
     pub interrupted: bool,
 }
@@ -86,44 +127,73 @@ impl Sweep {
     /// The failed runs as the command line reports them.
     pub fn failure_lines(&self) -> impl Iterator<Item = FailureLine<'_>> {
         self.failures.iter().map(|(cell, row)| FailureLine {
-            cell: Some(cell),
+            cell: Some(cell.as_str()),
             row,
         })
     }
 }
 
-fn cell_rows(cell: Cell, batch: &Batch) -> Vec<CellRow> {
+/// The finished runs of `plan` in `batch` with the ground truth `truth` (`None`: all), by
+/// run index.
+fn finished(batch: &Batch, plan: Policy, truth: Option<bool>) -> BTreeMap<u64, &Metrics> {
     batch
-        .settings
-        .plans()
+        .rows
         .iter()
-        .map(|&plan| {
-            let rows: Vec<_> = batch.rows.iter().filter(|r| r.plan == plan).collect();
-            let runs = |truth: Option<bool>| -> Vec<&Metrics> {
-                rows.iter()
-                    .filter_map(|r| r.metrics())
-                    .filter(|m| truth.is_none_or(|t| m.suspect_real == t))
-                    .collect()
-            };
+        .filter(|r| r.plan == plan)
+        .filter_map(|r| r.metrics().map(|m| (r.run_index, m)))
+        .filter(|(_, m)| truth.is_none_or(|t| m.suspect_real == t))
+        .collect()
+}
+
+fn cell_rows(cell: &Cell, batch: &Batch) -> Vec<CellRow> {
+    let plans = batch.settings.plans();
+    plans
+        .iter()
+        .enumerate()
+        .map(|(i, &plan)| {
+            let sets = SETS.map(|(_, truth)| {
+                let runs: Vec<&Metrics> = finished(batch, plan, truth).into_values().collect();
+                SetSummary::of(&runs)
+            });
+            let minus = plans[..i]
+                .iter()
+                .map(|&baseline| {
+                    let set = SETS.map(|(_, truth)| {
+                        let base = finished(batch, baseline, truth);
+                        let pairs: Vec<(&Metrics, &Metrics)> = finished(batch, plan, truth)
+                            .into_iter()
+                            .filter_map(|(run, x)| base.get(&run).map(|y| (x, *y)))
+                            .collect();
+                        let (rates, means) = estimate::of_pairs(&pairs, swept());
+                        PairedSet {
+                            pairs: pairs.len() as u64,
+                            rates,
+                            means,
+                        }
+                    });
+                    (baseline, set)
+                })
+                .collect();
             CellRow {
-                cell,
+                cell: cell.clone(),
                 plan,
-                failed: rows.iter().filter(|r| r.metrics().is_none()).count() as u64,
-                all: SetSummary::of(&runs(None)),
-                phantom: SetSummary::of(&runs(Some(false))),
-                real: SetSummary::of(&runs(Some(true))),
+                failed: batch
+                    .rows
+                    .iter()
+                    .filter(|r| r.plan == plan && r.metrics().is_none())
+                    .count() as u64,
+                sets,
+                minus,
             }
         })
         .collect()
 }
 
-/// What a sweep is of: its scenario, settings and grid, and the scenario's own birth prior.
+/// What a sweep is of: its scenario, settings and grid.
 #[derive(Debug, Clone, Copy)]
 pub struct Swept<'a> {
-    /// The scenario's name.
-    pub scenario: &'a str,
-    /// The birth prior of the scenario file.
-    pub scenario_prior: f64,
+    /// The scenario, with its `--set` overrides.
+    pub scenario: &'a ScenarioInfo,
     /// The settings.
     pub settings: &'a Settings,
     /// The grid.
@@ -131,19 +201,20 @@ pub struct Swept<'a> {
 }
 
 /// The sweep of the per-cell batches (in grid order): its rows and failures.
-pub fn assemble(swept: Swept<'_>, batches: &[Batch], interrupted: bool) -> Sweep {
+pub fn assemble(swept: Swept<'_>, batches: Vec<Batch>, interrupted: bool) -> Sweep {
     let mut rows = Vec::new();
     let mut failures = Vec::new();
-    for (cell, batch) in swept.grid.cells().iter().zip(batches) {
-        failures.extend(batch.failed().map(|row| (*cell, row.clone())));
-        rows.extend(cell_rows(*cell, batch));
+    for (cell, batch) in swept.grid.cells().iter().zip(&batches) {
+        let described = swept.grid.describe(cell);
+        failures.extend(batch.failed().map(|row| (described.clone(), row.clone())));
+        rows.extend(cell_rows(cell, batch));
     }
     Sweep {
-        scenario: swept.scenario.to_string(),
+        scenario: swept.scenario.clone(),
         settings: swept.settings.clone(),
         grid: swept.grid.clone(),
-        scenario_prior: swept.scenario_prior,
         rows,
+        batches,
         failures,
         interrupted,
     }
@@ -173,12 +244,12 @@ pub fn advantage(sweep: &Sweep, cell: &Cell) -> Option<Advantage> {
         sweep
             .rows
             .iter()
-            .find(|r| r.cell == *cell && r.plan == plan)
+            .find(|r| r.cell.index == cell.index && r.plan == plan)
     };
     let (a, b, c) = (row(Policy::A)?, row(Policy::B)?, row(Policy::C)?);
     let rate = |set: &SetSummary, metric| set.rate(metric).and_then(|r| r.rate);
-    let collision = |r: &CellRow| rate(&r.all, Metric::Collision);
-    let phantom_harsh = |r: &CellRow| rate(&r.phantom, Metric::HarshBrake);
+    let collision = |r: &CellRow| rate(r.all(), Metric::Collision);
+    let phantom_harsh = |r: &CellRow| rate(r.phantom(), Metric::HarshBrake);
     Some(Advantage {
         collision_le_b: collision(c)? <= collision(b)?,
         collision_lt_a: collision(c)? < collision(a)?,

@@ -6,10 +6,10 @@ mod common;
 
 use std::sync::atomic::AtomicBool;
 
-use common::{assert_same_files, scenarios, settings, stand_in_run, StopAfter};
+use common::{assert_same_files, grid_of, scenarios, schema, settings, stand_in_run, StopAfter};
 use phantasis_batch::config::Scope;
 use phantasis_batch::engine::{run_batch, run_mc, simulate, Selection};
-use phantasis_batch::grid::GridAxes;
+use phantasis_batch::grid::AxisSpec;
 use phantasis_batch::journal::{self, Header, Journal};
 use phantasis_batch::output::{write_results, write_sweep};
 use phantasis_batch::partition::Shard;
@@ -40,7 +40,7 @@ fn a_stopped_mc_resumes_from_its_journal_to_the_same_files() {
 
     // Stopped after 17 of 60 runs, every finished row journaled.
     std::fs::create_dir_all(&resumed).expect("dir");
-    let journal = Journal::create(&resumed, &header()).expect("journal");
+    let journal = Journal::create(&resumed, &header(), &schema(&work)).expect("journal");
     let stop = AtomicBool::new(false);
     let tick = StopAfter::new(&stop, 17);
     let selection = Selection::default();
@@ -56,7 +56,7 @@ fn a_stopped_mc_resumes_from_its_journal_to_the_same_files() {
         base_seed: 21,
         cells: 1,
     };
-    let (journal, rows) = Journal::resume(&resumed, &header(), &scope)
+    let (journal, rows) = Journal::resume(&resumed, &header(), &schema(&work), &scope)
         .expect("resumes")
         .expect("a journal");
     assert_eq!(rows.len(), first);
@@ -78,18 +78,17 @@ fn a_stopped_mc_resumes_from_its_journal_to_the_same_files() {
 #[test]
 fn a_stopped_sweep_resumes_from_its_journal_to_the_same_files() {
     let set = scenarios(&["cut_in"]);
-    let grid = GridAxes {
-        tp: vec![0.9],
-        fp: vec![0.1, 0.4],
-        ..GridAxes::default()
-    }
-    .build()
-    .expect("valid grid");
+    let (grid, cell_scenarios) = grid_of(
+        &set,
+        vec![
+            AxisSpec::numbers("--tp", "sensor.tp", &[0.9]),
+            AxisSpec::numbers("--fp", "sensor.fp", &[0.1, 0.4]),
+        ],
+    );
     let settings = settings(3, &ABC, 1, 2, 0);
-    let work = Work::sweep(&set, &settings, &grid);
+    let work = Work::sweep(&set, &settings, &grid, &cell_scenarios);
     let swept = Swept {
-        scenario: "cut_in",
-        scenario_prior: set.scenarios()[0].nominal().tracker.birth_prior,
+        scenario: &set.infos()[0],
         settings: &settings,
         grid: &grid,
     };
@@ -97,11 +96,11 @@ fn a_stopped_sweep_resumes_from_its_journal_to_the_same_files() {
     let (whole, resumed) = (root.path().join("whole"), root.path().join("resumed"));
     let never = AtomicBool::new(false);
     let cells = run_batch(&work, Selection::default(), &[], &never, simulate).expect("sweep");
-    write_sweep(&assemble(swept, &cells, false), &whole).expect("written");
+    write_sweep(&assemble(swept, cells, false), &whole).expect("written");
 
     // One worker, stopped after 11 of 18 runs: all of cell 0 and 2 runs of cell 1.
     std::fs::create_dir_all(&resumed).expect("dir");
-    let journal = Journal::create(&resumed, &header()).expect("journal");
+    let journal = Journal::create(&resumed, &header(), &schema(&work)).expect("journal");
     let stop = AtomicBool::new(false);
     let tick = StopAfter::new(&stop, 11);
     let part = run_batch(
@@ -121,7 +120,7 @@ fn a_stopped_sweep_resumes_from_its_journal_to_the_same_files() {
         base_seed: 2,
         cells: 2,
     };
-    let (journal, rows) = Journal::resume(&resumed, &header(), &scope)
+    let (journal, rows) = Journal::resume(&resumed, &header(), &schema(&work), &scope)
         .expect("resumes")
         .expect("a journal");
     let cells: Vec<usize> = rows.iter().map(|(c, _)| *c).collect();
@@ -134,7 +133,7 @@ fn a_stopped_sweep_resumes_from_its_journal_to_the_same_files() {
     let rest = run_batch(&work, selection, &[&journal, &count], &never, simulate).expect("rest");
     assert_eq!(count.count(), 18 - 11);
     assert!(rest.iter().all(|cell| !cell.interrupted));
-    write_sweep(&assemble(swept, &rest, false), &resumed).expect("written");
+    write_sweep(&assemble(swept, rest, false), &resumed).expect("written");
     journal::remove(&resumed).expect("removed");
     assert_same_files(&whole, &resumed, &[]);
 }

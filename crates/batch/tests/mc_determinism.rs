@@ -95,7 +95,7 @@ fn rows_carry_derived_seeds_and_reproduce_single_runs() {
             &mut Workspace::new(),
         )
         .expect("episode runs");
-        let m = metrics::compute(&single);
+        let m = metrics::compute(&instance, &single);
         let got = row.metrics().expect("run finished");
         assert_eq!(row.suspect_real, Some(instance.suspect.real));
         // Everything but the wall-clock solve times is identical.

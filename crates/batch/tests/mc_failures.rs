@@ -9,7 +9,7 @@ use std::sync::atomic::AtomicBool;
 
 use common::{scenarios, stand_in, StopAfter, RUNS};
 
-use phantasis_batch::codec::{columns, Layout};
+use phantasis_batch::codec::{columns, Layout, Schema};
 use phantasis_batch::engine::{run_mc, Job, Selection};
 use phantasis_batch::metric::Metric;
 use phantasis_batch::output::write_tables;
@@ -91,13 +91,29 @@ fn a_failing_run_is_recorded_and_the_rest_completes() {
     write_tables(&batch, dir.path()).expect("written");
     let csv = std::fs::read_to_string(dir.path().join("runs.csv")).expect("runs.csv");
     let lines: Vec<&str> = csv.lines().collect();
-    assert_eq!(lines[0], columns(Layout::Runs).join(","));
+    let schema = Schema {
+        draws: batch.draws.clone(),
+        axes: Vec::new(),
+    };
+    assert_eq!(lines[0], columns(Layout::Runs, &schema).join(","));
+    // free_road draws three fields: the failed run has its draws, but no metric and no set.
+    assert_eq!(schema.draws.len(), 3);
     let b2 = lines
         .iter()
         .find(|l| l.starts_with("free_road,B,2,"))
         .expect("row B 2");
+    let empty = ",".repeat(Metric::ALL.len() + 2);
     assert!(
-        b2.ends_with(",failed,,,,,,,,,,,,,panicked: injected fault in run 2"),
+        b2.ends_with(&format!("{empty}panicked: injected fault in run 2")),
+        "{b2}"
+    );
+    let drawn: Vec<String> = panicked
+        .drawn
+        .iter()
+        .map(|(_, v)| format!("{v:?}"))
+        .collect();
+    assert!(
+        b2.contains(&format!(",failed,{},", drawn.join(","))),
         "{b2}"
     );
     assert_eq!(summary.runs_failed, 2);

@@ -166,6 +166,7 @@ fn metrics(real: bool, collision: bool, harsh: bool) -> Metrics {
         solve_us_max: 0,
         suspect_real: real,
         time_to_cross: None,
+        ..Metrics::default()
     }
 }
 
@@ -181,6 +182,7 @@ fn batch(n: u64, outcome: impl Fn(Policy, u64) -> (bool, bool, bool)) -> Batch {
                 run_index: i,
                 seed: i,
                 suspect_real: Some(real),
+                drawn: Vec::new(),
                 outcome: Outcome::Ok(metrics(real, collision, harsh)),
             });
         }
@@ -189,9 +191,10 @@ fn batch(n: u64, outcome: impl Fn(Policy, u64) -> (bool, bool, bool)) -> Batch {
         name: "s".into(),
         file: "s.toml".into(),
         content_hash: "0".into(),
+        set: Vec::new(),
     }];
     let settings = common::settings(n, &[Policy::B, Policy::C], 1, 0, 0);
-    Batch::new(settings, scenarios, rows, 2 * n, false)
+    Batch::new(settings, scenarios, Vec::new(), rows, 2 * n, false)
 }
 
 #[test]

@@ -12,7 +12,7 @@ use std::sync::atomic::AtomicBool;
 use common::{assert_same_files, scenarios, stand_in_run};
 use phantasis_batch::config::RunConfig;
 use phantasis_batch::engine::{run_batch, run_mc, simulate, Selection};
-use phantasis_batch::grid::GridAxes;
+use phantasis_batch::grid::AxisSpec;
 use phantasis_batch::manifest::Manifest;
 use phantasis_batch::merge::{merge, Merged};
 use phantasis_batch::output::{write_results, write_sweep, write_sweep_runs};
@@ -105,18 +105,17 @@ fn three_mc_shards_merge_into_the_unsharded_files() {
 #[test]
 fn sweep_shards_merge_into_the_unsharded_sweep() {
     let set = scenarios(&["phantom_ahead"]);
-    let grid = GridAxes {
-        tp: vec![0.9, 0.6],
-        fp: vec![0.2],
-        ..GridAxes::default()
-    }
-    .build()
-    .expect("valid grid");
+    let (grid, cell_scenarios) = common::grid_of(
+        &set,
+        vec![
+            AxisSpec::numbers("--tp", "sensor.tp", &[0.9, 0.6]),
+            AxisSpec::numbers("--fp", "sensor.fp", &[0.2]),
+        ],
+    );
     let settings = common::settings(5, &[Policy::A, Policy::B, Policy::C], 2, 4, 0);
-    let work = Work::sweep(&set, &settings, &grid);
+    let work = Work::sweep(&set, &settings, &grid, &cell_scenarios);
     let swept = Swept {
-        scenario: "phantom_ahead",
-        scenario_prior: set.scenarios()[0].nominal().tracker.birth_prior,
+        scenario: &set.infos()[0],
         settings: &settings,
         grid: &grid,
     };
@@ -124,7 +123,7 @@ fn sweep_shards_merge_into_the_unsharded_sweep() {
     let root = tempfile::tempdir().expect("tmp");
     let whole = root.path().join("whole");
     let cells = run_batch(&work, Selection::default(), &[], &never, simulate).expect("sweep");
-    write_sweep(&assemble(swept, &cells, false), &whole).expect("written");
+    write_sweep(&assemble(swept, cells, false), &whole).expect("written");
     let mut dirs = Vec::new();
     for k in 1..=2 {
         let shard = Shard { k, n: 2 };
@@ -146,7 +145,8 @@ fn sweep_shards_merge_into_the_unsharded_sweep() {
     let merged = root.path().join("merged");
     merge(&dirs, &merged, VERSION).expect("merges");
     assert_same_files(&whole, &merged, &[]);
-    assert_eq!(common::files(&merged).len(), 4);
+    // sweep.csv, collision.svg, harsh_brake.svg, advantage.svg, runs.csv.
+    assert_eq!(common::files(&merged).len(), 5);
 }
 
 /// Writes three stand-in shards of 1 scenario × 3 plans × 10 runs; returns their dirs.

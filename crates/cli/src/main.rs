@@ -33,7 +33,7 @@ enum Command {
     Plan(cmd::plan::Args),
     /// Compare plans over many seeded runs of scenarios; write records, summaries, plots, logs.
     Mc(cmd::mc::Args),
-    /// Run the Monte Carlo over a grid of detector rates; write sweep.csv and heat maps.
+    /// Run the Monte Carlo over a grid of any scenario fields; write sweep.csv and figures.
     Sweep(cmd::sweep::Args),
     /// Re-run a recorded baseline and fail on a regression of its metrics.
     Regress(cmd::regress::Args),

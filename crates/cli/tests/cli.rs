@@ -1,16 +1,12 @@
 //! The command line's contract: input faults exit 2 with one line per problem naming the file,
 //! line and field, print nothing on stdout and write no file; valid input exits 0.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
-fn phantasis(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_phantasis"))
-        .args(args)
-        .stdin(Stdio::null())
-        .output()
-        .expect("the binary runs")
-}
+use common::phantasis;
 
 fn phantasis_stdin(args: &[&str], input: &str) -> Output {
     use std::io::Write;

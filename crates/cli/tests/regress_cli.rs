@@ -2,16 +2,12 @@
 //! the code fails naming the metric, a changed scenario file fails asking for `--update`,
 //! and a missing baseline is an input fault.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+mod common;
 
-fn phantasis(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_phantasis"))
-        .args(args)
-        .stdin(Stdio::null())
-        .output()
-        .expect("the binary runs")
-}
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
+use common::phantasis;
 
 fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()

@@ -5,80 +5,13 @@
 //! configuration is refused and left as it was; a sweep stopped by SIGTERM (exit 130, its
 //! journal flushed) and resumed writes the files of an uninterrupted sweep.
 
-use std::collections::BTreeMap;
+mod common;
+
 use std::os::unix::process::ExitStatusExt;
-use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::path::Path;
+use std::process::Command;
 
-fn phantasis(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_phantasis"))
-        .args(args)
-        .stdin(Stdio::null())
-        .output()
-        .expect("the binary runs")
-}
-
-fn scenario(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join(format!("../../scenarios/{name}.toml"))
-        .to_str()
-        .expect("utf-8 path")
-        .to_string()
-}
-
-fn path(p: &Path) -> &str {
-    p.to_str().expect("utf-8 path")
-}
-
-/// Every file under `dir` but `timing.csv` (wall clock), relative path to bytes.
-fn files(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
-    let mut out = BTreeMap::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for entry in std::fs::read_dir(&d).expect("readable") {
-            let p = entry.expect("entry").path();
-            if p.is_dir() {
-                stack.push(p);
-            } else if p.file_name().is_some_and(|n| n != "timing.csv") {
-                let rel = p.strip_prefix(dir).expect("inside").to_path_buf();
-                out.insert(rel, std::fs::read(&p).expect("readable"));
-            }
-        }
-    }
-    out
-}
-
-fn assert_same(a: &Path, b: &Path) {
-    let (fa, fb) = (files(a), files(b));
-    assert_eq!(fa.keys().collect::<Vec<_>>(), fb.keys().collect::<Vec<_>>());
-    for (name, bytes) in &fa {
-        assert!(bytes == &fb[name], "{} differs", name.display());
-    }
-}
-
-/// The binary started with `args` (output in `out`), once its journal holds a flushed run
-/// (more than its two header lines); the run must still be going then.
-fn spawn_until_journaled(args: &[String], out: &Path) -> (Child, PathBuf) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_phantasis"))
-        .args(args)
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("spawns");
-    let journal = out.join("runs.partial.csv");
-    let started = Instant::now();
-    while std::fs::read_to_string(&journal).map_or(0, |t| t.lines().count()) <= 2 {
-        assert!(
-            child.try_wait().expect("waits").is_none(),
-            "the run ended before its journal was flushed"
-        );
-        assert!(started.elapsed() < Duration::from_secs(120), "no flush");
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    (child, journal)
-}
+use common::{assert_same, path, phantasis, scenario, spawn_until_journaled};
 
 #[test]
 fn bad_shard_values_exit_2_naming_the_flag() {

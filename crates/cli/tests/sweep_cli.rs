@@ -1,16 +1,11 @@
 //! `phantasis sweep`: invalid grids exit 2 naming the flag and write nothing; a valid grid
 //! writes one CSV row per cell × plan and the figures.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+mod common;
 
-fn phantasis(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_phantasis"))
-        .args(args)
-        .stdin(Stdio::null())
-        .output()
-        .expect("the binary runs")
-}
+use std::path::{Path, PathBuf};
+
+use common::phantasis;
 
 fn scenario() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/phantom_ahead.toml")
@@ -46,23 +41,26 @@ fn rejected(extra: &[&str], flag: &str) {
 fn invalid_grids_exit_2_naming_the_flag() {
     rejected(
         &["--tp", "1.3", "--fp", "0.5"],
-        "--tp: 1.3 is outside [0, 1]",
+        "--tp 1.3: sensor.tp = 1.3 is outside [0, 1]",
     );
     rejected(
         &["--tp", "0.9", "--fp", "-0.2"],
-        "--fp: -0.2 is outside [0, 1]",
+        "--fp -0.2: sensor.fp = -0.2 is outside [0, 1]",
     );
     rejected(&["--tp", "", "--fp", "0.5"], "--tp: empty list");
     rejected(&["--tp", "0.9,,0.8", "--fp", "0.5"], "--tp");
     rejected(&["--tp", "0.9", "--fp", "x"], "--fp: `x` is not a number");
     rejected(
         &["--tp", "0.9", "--fp", "nan"],
-        "--fp: NaN is outside [0, 1]",
+        "--fp nan: sensor.fp = NaN is not a finite number",
     );
-    rejected(&["--tp", "1", "--fp", "1"], "--fp: fp = 1.0 with tp = 1.0");
+    rejected(
+        &["--tp", "1", "--fp", "1"],
+        "--fp 1.0: sensor.fp = 1 with sensor.tp = 1",
+    );
     rejected(
         &["--tp", "0.9", "--fp", "0.5", "--prior", "1"],
-        "--prior: 1.0 is outside (0, 1)",
+        "--prior 1.0: tracker.birth_prior = 1 is outside (0, 1)",
     );
     rejected(
         &[
@@ -75,11 +73,11 @@ fn invalid_grids_exit_2_naming_the_flag() {
             "--assumed-fp",
             "0",
         ],
-        "--assumed-fp: fp = 0.0 with tp = 0.0",
+        "--assumed-fp 0.0: tracker.assumed_rates.fp = 0 with tracker.assumed_rates.tp = 0",
     );
     rejected(
         &["--tp", "0.9", "--fp", "0.5", "--assumed-tp", "2"],
-        "--assumed-tp",
+        "--assumed-tp 2.0: tracker.assumed_rates.tp = 2 is outside [0, 1]",
     );
     rejected(
         &["--tp", "0.9", "--fp", "0.5", "--plans", "A,X"],
@@ -91,7 +89,37 @@ fn invalid_grids_exit_2_naming_the_flag() {
     );
     rejected(
         &["--tp", "0.9", "--fp", "0.5,0.5"],
-        "--fp: a value is given twice",
+        "--fp: sensor.fp: a value is given twice",
+    );
+    // Any field, any value; and no axis at all.
+    rejected(
+        &["--grid", "planner.b_safe=4,9.5"],
+        "--grid planner.b_safe=9.5: planner.b_safe = 9.5 is above planner.b_z = 8",
+    );
+    rejected(
+        &["--grid", "planner.weighting=paper,sometimes"],
+        "--grid planner.weighting=sometimes: planner.weighting = \"sometimes\" is unknown",
+    );
+    rejected(
+        &["--grid", "planner.p_confirm"],
+        "--grid: `planner.p_confirm` is not PATH=V1,V2,...",
+    );
+    rejected(
+        &["--grid", "planner.nope=1,2"],
+        "--grid planner.nope=1: planner.nope is unknown",
+    );
+    rejected(&["--plans", "A"], "--grid: no axis given");
+    rejected(
+        &["--tp", "0.8,0.9", "--grid", "sensor.tp=0.5"],
+        "--grid: sensor.tp: is swept twice (also by --tp sensor.tp)",
+    );
+    rejected(
+        &["--grid", "sensor.tp=0.5,0.8", "--set", "sensor.tp=0.7"],
+        "--set sensor.tp=0.7: sets sensor.tp, as --grid sensor.tp=0.5 does",
+    );
+    rejected(
+        &["--grid", "planner.b_safe=4", "--set", "sensor.fp=2"],
+        "--set sensor.fp=2: sensor.fp = 2 is outside [0, 1]",
     );
 }
 
@@ -123,11 +151,23 @@ fn a_grid_writes_one_row_per_cell_and_plan_and_the_figures() {
         String::from_utf8_lossy(&o.stderr)
     );
     let csv = std::fs::read_to_string(out.join("sweep.csv")).expect("sweep.csv");
+    let header: Vec<&str> = csv.lines().next().expect("header").split(',').collect();
     let rows: Vec<Vec<&str>> = csv
         .lines()
         .skip(1)
         .map(|l| l.split(',').collect())
         .collect();
+    assert_eq!(
+        &header[..6],
+        [
+            "scenario",
+            "plan",
+            "sensor.tp",
+            "sensor.fp",
+            "runs",
+            "failed"
+        ]
+    );
     // 2 cells × 2 plans, tp ascending, plans in order; every cell ran 2 runs.
     let keys: Vec<(&str, &str, &str)> = rows.iter().map(|r| (r[1], r[2], r[3])).collect();
     assert_eq!(
@@ -139,18 +179,26 @@ fn a_grid_writes_one_row_per_cell_and_plan_and_the_figures() {
             ("C", "0.95", "0.3")
         ]
     );
+    let at = |name: &str| header.iter().position(|c| *c == name).expect(name);
     for r in &rows {
-        // all_n = phantom_n + real_n = 2 runs (columns 9, 28, 47 of the documented layout).
-        let n = |i: usize| r[i].parse::<u64>().expect("count");
-        assert_eq!(n(9), 2);
-        assert_eq!(n(28) + n(47), 2);
-        // The prior is the scenario's, the assumed rates the true ones.
-        assert_eq!((r[4], r[5], r[6]), ("0.2", r[2], r[3]));
+        let n = |name: &str| r[at(name)].parse::<u64>().expect("count");
+        assert_eq!(n("all_n"), 2);
+        assert_eq!(n("phantom_n") + n("real_n"), 2);
+        // C's row holds C − B on the 2 seeds; B's row has no difference.
+        let pairs = r[at("all_pairs_minus_B")];
+        assert_eq!(pairs, if r[1] == "C" { "2" } else { "" });
     }
     for svg in ["collision.svg", "harsh_brake.svg"] {
         let text = std::fs::read_to_string(out.join(svg)).expect("figure");
         assert!(text.starts_with("<svg"), "{svg}");
     }
-    // Without plan A there is no advantage map.
+    // Without plan A there is no advantage map; with two axes, no line plot.
     assert!(!out.join("advantage.svg").exists());
+    assert!(!out.join("lines.svg").exists());
+    let runs = std::fs::read_to_string(out.join("runs.csv")).expect("runs.csv");
+    assert_eq!(runs.lines().count(), 1 + 2 * 2 * 2);
+    assert!(
+        runs.starts_with("cell,sensor.tp,sensor.fp,scenario,"),
+        "{runs}"
+    );
 }

@@ -27,9 +27,8 @@ use phantasis_sensor::{
     hypothetical_objects, predict_objects, Detector, EgoOnPath, IntentionFilter, Scene, Tracker,
 };
 use phantasis_sim::{
-    boxes_overlap, ego_box, front_bumper, front_s, object_path_state, object_plane_state,
-    phantom_plane_state, ConstantSpeedReference, Controller, LongitudinalReference, PlanReference,
-    ReferencePath,
+    boxes_overlap, ego_box, front_bumper, front_s, object_plane_state, phantom_plane_state,
+    ConstantSpeedReference, Controller, LongitudinalReference, PlanReference, ReferencePath,
 };
 
 use crate::error::RunError;
@@ -262,17 +261,7 @@ fn real_objects(
 ) -> Vec<ObjectFrame> {
     scripts
         .iter()
-        .filter_map(|script| {
-            let state = object_path_state(script, t_s)?;
-            let plane = object_plane_state(script, t_s, path)?;
-            Some(ObjectFrame {
-                id: script.id,
-                bbox: plane.bbox,
-                rear_s: state.s_m - 0.5 * script.length_m,
-                speed_along_mps: state.speed_along_mps,
-                in_lane: state.d_m.abs() < 0.5 * (lane_width_m + script.width_m),
-            })
-        })
+        .filter_map(|script| ObjectFrame::of(script, t_s, path, lane_width_m))
         .collect()
 }
 

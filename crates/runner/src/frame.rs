@@ -2,9 +2,10 @@
 //! replan. Metrics and logs read these; they never feed back into the loop.
 
 use phantasis_model::{
-    Detection, EgoState, Micros, ObjectPrediction, OrientedBox, Origin, PlanResult, Policy,
-    SensorPose, Track,
+    Detection, EgoState, Micros, ObjectPrediction, ObjectScript, OrientedBox, Origin, PlanResult,
+    Policy, SensorPose, Track,
 };
+use phantasis_sim::{object_path_state, object_plane_state, ReferencePath};
 
 /// A real object as it was at one frame.
 #[derive(Debug, Clone, PartialEq)]
@@ -19,6 +20,28 @@ pub struct ObjectFrame {
     pub speed_along_mps: f64,
     /// Whether it overlaps the ego's lane.
     pub in_lane: bool,
+}
+
+impl ObjectFrame {
+    /// The object of `script` at `t_s` on `path` (`None` before it appears): in the ego's
+    /// lane when its centre's lateral offset is below half the lane width (m) plus half its
+    /// own width.
+    pub fn of(
+        script: &ObjectScript,
+        t_s: f64,
+        path: &ReferencePath,
+        lane_width_m: f64,
+    ) -> Option<ObjectFrame> {
+        let state = object_path_state(script, t_s)?;
+        let plane = object_plane_state(script, t_s, path)?;
+        Some(ObjectFrame {
+            id: script.id,
+            bbox: plane.bbox,
+            rear_s: state.s_m - 0.5 * script.length_m,
+            speed_along_mps: state.speed_along_mps,
+            in_lane: state.d_m.abs() < 0.5 * (lane_width_m + script.width_m),
+        })
+    }
 }
 
 /// The state of the world after one dynamics step.

@@ -10,6 +10,7 @@
 //! from separate streams, so plans are compared on common random numbers, and a run is a
 //! function of (scenario, plan, seed) alone: [`replay`] runs it again, e.g. for its log.
 
+pub mod diagnostics;
 pub mod episode;
 pub mod error;
 pub mod figure;

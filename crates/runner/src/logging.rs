@@ -49,9 +49,13 @@ pub fn metadata(id: RunId<'_>, instance: &Instance, episode: &Episode) -> LogMet
         .with(
             "reproduce",
             format!(
-                "phantasis run {} --plan {policy} --seed {}",
+                "phantasis run {} --plan {policy} --seed {}{}",
                 id.scenario.origin(),
-                id.seed
+                id.seed,
+                match id.scenario.overrides().flags() {
+                    flags if flags.is_empty() => flags,
+                    flags => format!(" {flags}"),
+                }
             ),
         )
 }

@@ -1,8 +1,11 @@
 //! The metrics of one run (world.md, "Metrics of one run"), each a function of the recorded
-//! frames. Nothing here feeds back into the loop.
+//! frames, with the diagnostics of [`crate::diagnostics`]. Nothing here feeds back into the
+//! loop.
 
+use phantasis_scenario::Instance;
 use serde::{Deserialize, Serialize};
 
+use crate::diagnostics::{self, Diagnostics};
 use crate::frame::{Episode, Frame};
 
 /// nuPlan's comfort bounds, as world.md quotes them.
@@ -53,10 +56,14 @@ pub struct Metrics {
     /// Time at which the ego's rear passed the far edge of the last conflict zone, s
     /// (`inf` if it never did; `None` in a scenario without crossing lanes).
     pub time_to_cross: Option<f64>,
+    /// Why the run went as it did: the suspect's detection, listing and confirmation,
+    /// plan-Z fallbacks by reason, whether a collision was avoidable.
+    #[serde(flatten)]
+    pub diagnostics: Diagnostics,
 }
 
-/// Computes every metric from an episode's records.
-pub fn compute(episode: &Episode) -> Metrics {
+/// Computes every metric from the records of `episode`, a run of `instance`.
+pub fn compute(instance: &Instance, episode: &Episode) -> Metrics {
     let frames = &episode.frames;
     let dt = episode.dt_s;
     let jerks = jerks(frames, dt);
@@ -87,6 +94,7 @@ pub fn compute(episode: &Episode) -> Metrics {
         time_to_cross: episode
             .crossing_end_s
             .map(|end| time_to_cross(frames, end, episode.ego_length_m)),
+        diagnostics: diagnostics::compute(instance, episode),
     }
 }
 

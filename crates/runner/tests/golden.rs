@@ -45,7 +45,8 @@ fn current() -> BTreeMap<String, Value> {
                 &mut Workspace::default(),
             )
             .expect("episode runs");
-            let mut m = serde_json::to_value(metrics::compute(&record)).expect("metrics serialize");
+            let mut m = serde_json::to_value(metrics::compute(&instance, &record))
+                .expect("metrics serialize");
             let map = m.as_object_mut().expect("metrics are an object");
             map.remove("solve_us_p50");
             map.remove("solve_us_max");

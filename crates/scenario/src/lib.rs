@@ -78,6 +78,16 @@
 //! draws happen in the sorted order of the keys, so an instance depends only on the file and
 //! the RNG's seed.
 //!
+//! **Overrides.** [`Scenario::load_with`] and [`Scenario::parse_with`] take [`Overrides`]
+//! (the command line's `--set PATH=VALUE`, a sweep's cells): each value is written into the
+//! parsed document at its path (any field, `[random]` entries and whole tables included;
+//! see the `overrides` module), and the effective document is validated as a file is. A
+//! problem of an overridden field is named by its override, any other keeps its place in
+//! the file. An override of a field `[random]` draws fixes it, and its draw is made and
+//! discarded, so the other draws of a run do not move. The effective text ends with a
+//! comment naming every override; it is what [`Scenario::source_text`] returns and
+//! [`Scenario::content_hash`] hashes.
+//!
 //! **Time.** `dt_s`, `sensor.cycle_s` and `planner.ts` are whole microseconds; `dt` divides
 //! the cycle, the cycle divides the replanning period `pin · ts`, the duration is a whole
 //! number of replanning periods, and `n >= 2·pin + 4`.
@@ -85,7 +95,10 @@
 //! **Checks between fields**, besides the time grid and the rates: `planner.v_ref` equals
 //! `ego.desired_speed_mps` when written; the initial and desired speeds are at most
 //! `planner.v_max`; `tracker.publish_hits <= tracker.publish_cycles`;
-//! `tracker.steady_accel_noise_mps2 <= tracker.accel_noise_mps2` under `motion_model = "imm"`; `wheelbase_m <= rear_axle_to_front_m <= length_m`; the planner asks for
+//! `tracker.steady_accel_noise_mps2 <= tracker.accel_noise_mps2` under `motion_model = "imm"`;
+//! the rates the existence filter uses (`[tracker.assumed_rates]`, else the sensor's) are
+//! not `tp = fp = 0` nor `tp = fp = 1` (no detection, or no miss, could move it);
+//! `wheelbase_m <= rear_axle_to_front_m <= length_m`; the planner asks for
 //! no more than the vehicle can do (`a_min >= accel_min_mps2`, `a_max <= accel_max_mps2`,
 //! `b_safe <= -accel_min_mps2`); the road is at least `v_max · duration_s` long; a polyline
 //! has two or more points and no repeated consecutive point; ids are unique over objects,

@@ -9,20 +9,38 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
+use phantasis_batch::codec::Schema;
+use phantasis_batch::config::RunConfig;
 use phantasis_batch::engine::{run_mc, Job, Selection};
+use phantasis_batch::grid::{cell_scenarios, AxisSpec, Grid, GridAxes};
 use phantasis_batch::row::{Batch, RunRow, ScenarioSet};
 use phantasis_batch::settings::{Plans, Settings, SettingsBuilder};
 use phantasis_batch::sink::Sink;
 use phantasis_batch::work::Work;
 use phantasis_model::Policy;
 use phantasis_planner::Workspace;
+use phantasis_runner::diagnostics::Diagnostics;
 use phantasis_runner::metrics::Metrics;
 use phantasis_runner::RunError;
+use phantasis_scenario::Scenario;
 
 #[path = "../../../runner/tests/common/mod.rs"]
 mod runner;
 
 pub use runner::scenario;
+
+/// The grid of `axes` and the scenario of each of its cells, for a sweep of `set`'s one
+/// scenario.
+pub fn grid_of(set: &ScenarioSet, axes: Vec<AxisSpec>) -> (Grid, Vec<Scenario>) {
+    let grid = GridAxes { axes }.build().expect("valid grid");
+    let cells = cell_scenarios(&set.scenarios()[0], &grid).expect("valid cells");
+    (grid, cells)
+}
+
+/// The columns of `work`'s rows, as its configuration records them.
+pub fn schema(work: &Work<'_>) -> Schema {
+    RunConfig::of(work).schema()
+}
 
 /// Runs of the stand-in's batches; runs `0..RUNS/2` have a phantom suspect, the rest a real one.
 pub const RUNS: u64 = 10;
@@ -130,6 +148,12 @@ pub fn stand_in(plan: Policy, run_index: u64) -> Metrics {
         solve_us_max: 2,
         suspect_real: run_index >= RUNS / 2,
         time_to_cross: None,
+        diagnostics: Diagnostics {
+            avoidable: (run_index >= RUNS / 2).then_some(run_index % 3 == 0),
+            detect_dist: Some(10.0 + run_index as f64),
+            plan_z_solver: u32::from(plan == Policy::C),
+            ..Diagnostics::default()
+        },
     }
 }
 

@@ -1,6 +1,7 @@
-//! What the commands share: loading scenarios (every problem of every file on its own line),
-//! the worker count, the stop flag set by Ctrl-C or SIGTERM, the `--shard` flag, the code
-//! version, the report of failed runs, and the free drive of `sim` and `sense`.
+//! What the commands share: the `--set` flags, loading scenarios with them (every problem of
+//! every file on its own line), the worker count, the stop flag set by Ctrl-C or SIGTERM, the
+//! `--shard` flag, the code version, the report of failed runs, and the free drive of `sim`
+//! and `sense`.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -13,24 +14,60 @@ use phantasis_batch::settings::default_threads;
 use phantasis_batch::BatchError;
 use phantasis_runner::frame::Episode;
 use phantasis_runner::planner::Workspace;
-use phantasis_runner::scenario::{Instance, Scenario};
+use phantasis_runner::scenario::{Instance, Override, Overrides, Scenario};
 use phantasis_runner::{drive, Driver};
 
 /// The code version of this build (see `build.rs`): the package version and the git commit,
 /// marked when the tree was modified. Shards, journals and the merge compare it.
 pub const CODE_VERSION: &str = env!("PHANTASIS_CODE_VERSION");
 
-/// Loads and validates `path`; the error lists every problem, one per line.
-pub fn scenario(path: &Path) -> anyhow::Result<Scenario> {
-    Scenario::load(path).map_err(|e| anyhow!("{e}"))
+/// The `--set PATH=VALUE` flag of the commands that run a scenario.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct SetArgs {
+    /// Override a field of the scenario file, checked as the file is (repeatable):
+    /// `--set sensor.tp=0.8`, `--set planner.weighting=existence`,
+    /// `--set 'suspect.speed={ kind = "stopped" }'`.
+    #[arg(long = "set", value_name = "PATH=VALUE", allow_hyphen_values = true)]
+    pub set: Vec<String>,
 }
 
-/// Loads every file of `files` into a set, adding each problem to `problems` (and two files
-/// of one scenario name, when there is no other problem); `None` when there is a problem.
-pub fn scenarios(files: &[PathBuf], problems: &mut Vec<String>) -> Option<ScenarioSet> {
+/// The overrides of the `--set` flags `flags`; each bad one is a problem naming its flag.
+pub fn overrides(flags: &[String], problems: &mut Vec<String>) -> Overrides {
+    let mut list = Vec::new();
+    for flag in flags {
+        match Override::assign(flag) {
+            Ok(o) => list.push(o),
+            Err(m) => problems.push(format!("--set {flag}: {m}")),
+        }
+    }
+    Overrides::new(list).unwrap_or_else(|p| {
+        problems.push(p.to_string());
+        Overrides::none()
+    })
+}
+
+/// Loads and validates `path` with the `--set` flags `set`; the error lists every problem,
+/// one per line.
+pub fn scenario(path: &Path, set: &[String]) -> anyhow::Result<Scenario> {
+    let mut problems = Vec::new();
+    let overrides = overrides(set, &mut problems);
+    if !problems.is_empty() {
+        return Err(anyhow!(problems.join("\n")));
+    }
+    Scenario::load_with(path, &overrides).map_err(|e| anyhow!("{e}"))
+}
+
+/// Loads every file of `files` with `overrides` into a set, adding each problem to
+/// `problems` (and two files of one scenario name, when there is no other problem); `None`
+/// when there is a problem.
+pub fn scenarios(
+    files: &[PathBuf],
+    overrides: &Overrides,
+    problems: &mut Vec<String>,
+) -> Option<ScenarioSet> {
     let mut scenarios = Vec::new();
     for file in files {
-        match Scenario::load(file) {
+        match Scenario::load_with(file, overrides) {
             Ok(s) => scenarios.push(s),
             Err(e) => problems.push(e.to_string()),
         }
@@ -107,7 +144,7 @@ pub fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
     Ok(stop)
 }
 
-/// A scenario file and a run seed: what `sim` and `sense` take.
+/// A scenario file, its overrides and a run seed: what `sim` and `sense` take.
 #[derive(Debug, clap::Args)]
 pub struct DriveArgs {
     /// The scenario file.
@@ -115,11 +152,13 @@ pub struct DriveArgs {
     /// Seed of the run (its `[random]` draws and the sensor's).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    #[command(flatten)]
+    pub set: SetArgs,
 }
 
 /// Runs the scenario of `args` with no planner: the ego holds its desired speed.
 pub fn free_drive(args: &DriveArgs) -> anyhow::Result<(Instance, Episode)> {
-    let scenario = scenario(&args.file)?;
+    let scenario = scenario(&args.file, &args.set.set)?;
     Ok(drive(
         &scenario,
         Driver::Free,

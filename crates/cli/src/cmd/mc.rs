@@ -1,5 +1,7 @@
 //! `phantasis mc [SCENARIO...] [--runs N] [--plans A,B,C] [--threads K] [--seed S]
-//! [--out DIR] [--log-worst K] [--shard K/N] [--resume]`: the Monte Carlo comparison of plans.
+//! [--set PATH=VALUE]... [--out DIR] [--log-worst K] [--shard K/N] [--resume]`: the Monte
+//! Carlo comparison of plans. `--set` overrides a field of every scenario file, checked as
+//! the file is; the effective scenario is what the journal, the shards and the records name.
 //!
 //! Every scenario (default: every `scenarios/*.toml`, sorted by name) runs `--runs` seeds,
 //! each driven by every plan; the results go to `--out` (default `results/latest`):
@@ -67,6 +69,8 @@ pub struct Args {
     /// Go on from the journal (runs.partial.csv) an interrupted run left in --out.
     #[arg(long)]
     pub resume: bool,
+    #[command(flatten)]
+    pub set: load::SetArgs,
 }
 
 /// What the flags resolve to: loaded scenarios and checked settings.
@@ -120,7 +124,8 @@ fn resolve(args: &Args) -> anyhow::Result<Resolved> {
     } else {
         args.scenarios.clone()
     };
-    let scenarios = load::scenarios(&files, &mut problems);
+    let overrides = load::overrides(&args.set.set, &mut problems);
+    let scenarios = load::scenarios(&files, &overrides, &mut problems);
     match (scenarios, settings) {
         (Some(scenarios), Some(settings)) if problems.is_empty() => Ok(Resolved {
             scenarios,

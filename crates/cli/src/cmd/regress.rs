@@ -149,7 +149,8 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     } else {
         args.scenarios.clone()
     };
-    let Some(scenarios) = super::load::scenarios(&files, &mut problems) else {
+    let none = phantasis_runner::scenario::Overrides::none();
+    let Some(scenarios) = super::load::scenarios(&files, &none, &mut problems) else {
         return Err(anyhow!(problems.join("\n")));
     };
 

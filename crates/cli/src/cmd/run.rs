@@ -1,6 +1,7 @@
-//! `phantasis run FILE --plan A|B|C [--seed N] [--mcap out.mcap] [--json]`: one closed-loop
-//! episode; prints its metrics as a table (or JSON), and writes its MCAP log and path-time
-//! figure when asked.
+//! `phantasis run FILE --plan A|B|C [--seed N] [--set PATH=VALUE]... [--mcap out.mcap]
+//! [--json]`: one closed-loop episode; prints its metrics and diagnostics as a table (or
+//! JSON), and writes its MCAP log and path-time figure when asked. The `seed` and `set`
+//! columns of a batch's `runs.csv` reproduce its row.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -29,6 +30,8 @@ pub struct Args {
     /// Write the path-time figure (SVG) of the run.
     #[arg(long, value_name = "OUT.svg")]
     pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub set: super::load::SetArgs,
 }
 
 fn parse_plan(s: &str) -> Result<Policy, String> {
@@ -40,14 +43,14 @@ fn parse_plan(s: &str) -> Result<Policy, String> {
 
 /// Runs the command.
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
-    let scenario = super::load::scenario(&args.file)?;
+    let scenario = super::load::scenario(&args.file, &args.set.set)?;
     let (instance, record) = drive(
         &scenario,
         Driver::Planner(args.plan),
         args.seed,
         &mut Workspace::default(),
     )?;
-    let m = metrics::compute(&record);
+    let m = metrics::compute(&instance, &record);
     if let Some(path) = &args.mcap {
         logging::write_mcap(
             path,

@@ -1,12 +1,17 @@
-//! `phantasis sweep SCENARIO --tp LIST --fp LIST [--prior LIST] [--assumed-tp LIST]
-//! [--assumed-fp LIST] [--runs N] [--plans A,B,C] [--seed S] [--threads K] [--out DIR]
-//! [--shard K/N] [--resume]`: the Monte Carlo over a grid of detector rates
-//! (`phantasis_batch::sweep`).
+//! `phantasis sweep SCENARIO [--grid PATH=V1,V2,...]... [--tp LIST] [--fp LIST] [--prior LIST]
+//! [--assumed-tp LIST] [--assumed-fp LIST] [--set PATH=VALUE]... [--runs N] [--plans A,B,C]
+//! [--seed S] [--threads K] [--out DIR] [--shard K/N] [--resume]`: the Monte Carlo over a grid
+//! of any fields of the scenario file (`phantasis_batch::grid`, `phantasis_batch::sweep`).
 //!
-//! LIST is comma-separated numbers; the grid is their cartesian product, and every cell runs
-//! the same seeds. Writes `sweep.csv`, `collision.svg`, `harsh_brake.svg` and
-//! `advantage.svg` into `--out` (default `results/sweep`). Flags are checked before anything
-//! runs (exit 2, one line per problem naming the flag). Exit status: 0; 1 when a run failed;
+//! `--grid` takes a field path and comma-separated values (TOML values; a bare word is a
+//! string); `--tp`, `--fp`, `--prior`, `--assumed-tp` and `--assumed-fp` are shorthands of
+//! the grid axes `sensor.tp`, `sensor.fp`, `tracker.birth_prior`,
+//! `tracker.assumed_rates.tp` and `tracker.assumed_rates.fp`. The grid is the cartesian
+//! product of every axis given, on top of the `--set` overrides, and every cell runs the
+//! same seeds. Writes `sweep.csv`, `collision.svg`, `harsh_brake.svg`, `advantage.svg`
+//! (with A, B and C), `lines.svg` (a grid of one axis) and `runs.csv` into `--out` (default
+//! `results/sweep`). Flags and every cell's scenario are checked before anything runs (exit
+//! 2, one line per problem naming the flag and value). Exit status: 0; 1 when a run failed;
 //! 130 when stopped by Ctrl-C or SIGTERM (then only the journal is written).
 //!
 //! As in `mc`, every finished run is appended to the journal `runs.partial.csv` in `--out`
@@ -19,7 +24,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::anyhow;
-use phantasis_batch::grid::{parse_list, GridAxes};
+use phantasis_batch::grid::{cell_scenarios, parse_list, AxisSpec, GridAxes, SHORTHANDS};
 use phantasis_batch::journal::JOURNAL_FILE;
 use phantasis_batch::row::ScenarioSet;
 use phantasis_batch::session::{Finished, Place, Session};
@@ -34,12 +39,16 @@ use super::load;
 pub struct Args {
     /// The scenario file.
     pub scenario: PathBuf,
-    /// True-positive rates of the detector, comma-separated.
+    /// An axis of the grid: a field path of the scenario file and its values,
+    /// comma-separated (repeatable): `--grid planner.p_confirm=0.6,0.8,0.9`.
+    #[arg(long, value_name = "PATH=V1,V2,...", allow_hyphen_values = true)]
+    pub grid: Vec<String>,
+    /// True-positive rates of the detector, comma-separated (the axis `sensor.tp`).
     #[arg(long, allow_hyphen_values = true)]
-    pub tp: String,
-    /// False-positive rates of the detector, comma-separated.
+    pub tp: Option<String>,
+    /// False-positive rates of the detector, comma-separated (the axis `sensor.fp`).
     #[arg(long, allow_hyphen_values = true)]
-    pub fp: String,
+    pub fp: Option<String>,
     /// Birth priors of the tracker, comma-separated (default: the scenario's).
     #[arg(long, allow_hyphen_values = true)]
     pub prior: Option<String>,
@@ -70,6 +79,8 @@ pub struct Args {
     /// Go on from the journal (runs.partial.csv) an interrupted run left in --out.
     #[arg(long)]
     pub resume: bool,
+    #[command(flatten)]
+    pub set: load::SetArgs,
 }
 
 /// Parses `--plans`: comma-separated, each of A, B, C at most once (empty items are skipped).
@@ -77,58 +88,68 @@ pub fn parse_plans(text: &str) -> Result<Plans, Vec<BatchError>> {
     Plans::parse(text.split(',').filter(|s| !s.trim().is_empty()))
 }
 
+/// The axes of the shorthands and of every `--grid`, in order; each problem names its flag.
+fn axes(args: &Args, problems: &mut Vec<String>) -> Vec<AxisSpec> {
+    let lists = [
+        &args.tp,
+        &args.fp,
+        &args.prior,
+        &args.assumed_tp,
+        &args.assumed_fp,
+    ];
+    let mut axes = Vec::new();
+    for ((flag, path), list) in SHORTHANDS.iter().zip(lists) {
+        let Some(text) = list else { continue };
+        match parse_list(flag, text) {
+            Ok(values) => axes.push(AxisSpec::numbers(flag, path, &values)),
+            Err(e) => problems.push(e.to_string()),
+        }
+    }
+    for text in &args.grid {
+        match AxisSpec::grid(text) {
+            Ok(axis) => axes.push(axis),
+            Err(e) => problems.push(e.to_string()),
+        }
+    }
+    axes
+}
+
 /// Runs the command.
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let mut problems = Vec::new();
-    let mut list = |flag: &'static str, text: Option<&String>| {
-        text.and_then(|t| match parse_list(flag, t) {
-            Ok(v) => Some(v),
-            Err(e) => {
-                problems.push(e.to_string());
-                None
-            }
-        })
-    };
-    let tp = list("--tp", Some(&args.tp));
-    let fp = list("--fp", Some(&args.fp));
-    let prior = list("--prior", args.prior.as_ref());
-    let assumed_tp = list("--assumed-tp", args.assumed_tp.as_ref());
-    let assumed_fp = list("--assumed-fp", args.assumed_fp.as_ref());
+    let axes = axes(args, &mut problems);
     let plans = load::checked(parse_plans(&args.plans), &mut problems);
-    let scenario = match load::scenario(&args.scenario) {
+    let grid = load::checked(GridAxes { axes }.build(), &mut problems);
+    let scenario = match load::scenario(&args.scenario, &args.set.set) {
         Ok(s) => Some(s),
         Err(e) => {
             problems.push(format!("{e:#}"));
             None
         }
     };
-    let mut checked = None;
-    if problems.is_empty() {
-        let axes = GridAxes {
-            tp: tp.unwrap_or_default(),
-            fp: fp.unwrap_or_default(),
-            prior,
-            assumed_tp,
-            assumed_fp,
-        };
-        let grid = load::checked(axes.build(), &mut problems);
-        let settings = SettingsBuilder {
-            runs: args.runs,
-            plans: plans.unwrap_or_default(),
-            threads: load::threads(args.threads),
-            base_seed: args.seed,
-            log_worst: 0,
-        }
-        .build()
-        // A sweep names the first problem of its settings.
-        .map_err(|mut problems| {
-            problems.truncate(1);
-            problems
-        });
-        checked = grid.zip(load::checked(settings, &mut problems));
+    let settings = SettingsBuilder {
+        runs: args.runs,
+        plans: plans.unwrap_or_default(),
+        threads: load::threads(args.threads),
+        base_seed: args.seed,
+        log_worst: 0,
     }
+    .build()
+    // A sweep names the first problem of its settings.
+    .map_err(|mut problems| {
+        problems.truncate(1);
+        problems
+    });
+    let settings = load::checked(settings, &mut problems);
+    let cells = match (&scenario, &grid) {
+        (Some(s), Some(g)) => cell_scenarios(s, g)
+            .map_err(|lines| problems.extend(lines))
+            .ok(),
+        _ => None,
+    };
     let shard = load::shard(args.shard.as_deref(), &mut problems);
-    let (Some(scenario), Some((grid, settings)), true) = (scenario, checked, problems.is_empty())
+    let (Some(scenario), Some(grid), Some(cells), Some(settings), true) =
+        (scenario, grid, cells, settings, problems.is_empty())
     else {
         return Err(anyhow!(problems.join("\n")));
     };
@@ -142,7 +163,8 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         resume: args.resume,
         version: load::CODE_VERSION,
     };
-    let session = Session::open(Work::sweep(&scenarios, &settings, &grid), place)?;
+    let work = Work::sweep(&scenarios, &settings, &grid, &cells);
+    let session = Session::open(work, place)?;
     load::note_fresh_start(session.resumed_nothing(), out);
     let stop = load::stop_flag()?;
     let Finished::Sweep { sweep, written } = session.run(&[], &stop)? else {
@@ -166,7 +188,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         grid.cells().len(),
         settings.plans().len(),
         settings.runs(),
-        sweep.scenario,
+        sweep.scenario.name,
         written
             .iter()
             .map(|p| p.display().to_string())

@@ -20,6 +20,40 @@ pub fn scenario(name: &str) -> Scenario {
     Scenario::load(&path).expect("shipped scenario validates")
 }
 
+/// The text of a 4 s scenario of a stopped car 4 m long centred at `s_m` on the ego's
+/// lane, real with probability `p_real`, the ego at 10 m/s, a detector with `tp` and
+/// fp = 0.5, and `tracker` lines added to `[tracker]`.
+pub fn stopped_car(s_m: f64, p_real: f64, tp: f64, tracker: &str) -> String {
+    format!(
+        r#"name = "stopped_car"
+
+[episode]
+duration_s = 4.0
+
+[ego]
+desired_speed_mps = 10.0
+
+[sensor]
+tp = {tp:?}
+fp = 0.5
+
+[tracker]
+{tracker}
+
+[suspect]
+id = 1
+p_real = {p_real:?}
+ghost_duration_s = 3.0
+s_m = {s_m:?}
+d_m = 0.0
+length_m = 4.0
+width_m = 1.8
+speed = {{ kind = "stopped" }}
+lateral = {{ kind = "keep" }}
+"#
+    )
+}
+
 /// The metrics of one closed-loop episode of `s` at `seed` driven by `policy`.
 pub fn closed_loop(s: &Scenario, policy: Policy, seed: u64) -> Metrics {
     let instance = phantasis_runner::draw_instance(s, seed);
@@ -30,5 +64,5 @@ pub fn closed_loop(s: &Scenario, policy: Policy, seed: u64) -> Metrics {
         &mut phantasis_runner::planner::Workspace::default(),
     )
     .expect("episode runs");
-    phantasis_runner::metrics::compute(&record)
+    phantasis_runner::metrics::compute(&instance, &record)
 }
