@@ -4,8 +4,9 @@
 # Grid: true detector rates tp {0.7, 0.8, 0.9, 0.95} x fp {0.2, 0.4, 0.6, 0.8} (16 cells),
 # the scenario's birth prior (0.2) and assumed rates equal to the true ones; 200 runs per
 # cell, plans A, B and C, base seed 0. Every cell runs the same 200 seeds, so the cells are
-# paired. Writes sweep.csv, collision.svg, harsh_brake.svg and advantage.svg (see
-# results/sweep/README.md); the README itself is kept. About 10 minutes on 2 cores.
+# paired. Writes sweep.csv, collision.svg, harsh_brake.svg, advantage.svg and runs.csv (see
+# results/sweep/README.md; runs.csv is not committed); the README itself is kept. About 2
+# minutes on 2 cores.
 #
 # Usage: scripts/sweep.sh [extra flags for `phantasis sweep`, e.g. --threads 2]
 set -euo pipefail

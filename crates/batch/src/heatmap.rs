@@ -592,9 +592,25 @@ pub fn line_plot(sweep: &Sweep) -> Option<Result<String, String>> {
     let [axis] = sweep.grid.axes() else {
         return None;
     };
-    let xs: Vec<f64> = axis
-        .numbers()
-        .unwrap_or_else(|| (0..axis.values().len()).map(|i| i as f64).collect());
+    // Numbers at their values (on a log scale when positive and spanning a factor of 20 or
+    // more), anything else evenly spaced in its order.
+    let numbers = axis.numbers();
+    let log = numbers.as_ref().is_some_and(|v| {
+        let (lo, hi) = v
+            .iter()
+            .fold((f64::INFINITY, 0.0_f64), |(a, b), &x| (a.min(x), b.max(x)));
+        lo > 0.0 && hi >= 20.0 * lo
+    });
+    let xs: Vec<f64> = match numbers {
+        Some(v) if log => v.iter().map(|x| x.log10()).collect(),
+        Some(v) => v,
+        None => (0..axis.values().len()).map(|i| i as f64).collect(),
+    };
+    let x_desc = if log {
+        format!("{} (log scale)", axis.path())
+    } else {
+        axis.path().to_string()
+    };
     let names = axis.shown();
     let metrics: Vec<Metric> = Metric::ALL.into_iter().filter(|m| m.spec().swept).collect();
     let sets: [(&str, Pick); 3] = [
@@ -653,7 +669,7 @@ pub fn line_plot(sweep: &Sweep) -> Option<Result<String, String>> {
     );
     Some(draw_lines(
         &title,
-        axis.path(),
+        &x_desc,
         &xs,
         &names,
         &panels,

@@ -70,3 +70,28 @@ fn a_planner_override_reaches_the_plan_requests() {
         assert!((w.b - p).abs() < 1e-12, "w_B {} vs existence {p}", w.b);
     }
 }
+
+#[test]
+fn a_log_names_the_effective_scenario_and_the_flags_that_reproduce_it() {
+    let plain = with(&[]);
+    let s = with(&["planner.b_safe=4.5", "sensor.fp=0.4"]);
+    let (instance, record) =
+        drive(&s, Driver::Planner(Policy::B), 2, &mut Workspace::new()).expect("runs");
+    let meta = phantasis_runner::logging::metadata(
+        phantasis_runner::logging::RunId {
+            scenario: &s,
+            seed: 2,
+        },
+        &instance,
+        &record,
+    );
+    let get = |key: &str| meta.entries.get(key).cloned().unwrap_or_default();
+    assert_eq!(get("scenario_hash"), s.content_hash());
+    assert_ne!(get("scenario_hash"), plain.content_hash());
+    assert_eq!(
+        get("reproduce"),
+        "phantasis run in_view.toml --plan B --seed 2 --set 'planner.b_safe=4.5' --set \
+         'sensor.fp=0.4'"
+    );
+    assert!(get("planner_settings").contains("\"b_safe\":4.5"));
+}

@@ -76,7 +76,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         let v = serde_json::to_value(&m)?;
         if let Some(map) = v.as_object() {
             for (k, val) in map {
-                println!("{k:<14} {val}");
+                println!("{k:<18} {val}");
             }
         }
     }
