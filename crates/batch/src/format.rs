@@ -14,6 +14,14 @@ pub fn fmt_opt(x: Option<f64>) -> String {
     x.map_or(String::new(), fmt_f64)
 }
 
+/// `text` with its first letter upper case (a caption, a sentence).
+pub fn capitalized(text: &str) -> String {
+    let mut chars = text.chars();
+    chars.next().map_or(String::new(), |first| {
+        first.to_uppercase().chain(chars).collect()
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -27,5 +35,7 @@ mod tests {
         }
         assert_eq!(fmt_f64(12.0), "12.0");
         assert_eq!(fmt_opt(None), "");
+        assert_eq!(capitalized("max decel"), "Max decel");
+        assert_eq!(capitalized(""), "");
     }
 }

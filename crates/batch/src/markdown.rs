@@ -6,6 +6,7 @@ use std::fmt::Write as _;
 
 use phantasis_scenario::set_flags;
 
+use crate::format::capitalized;
 use crate::metric::{Metric, SPLITS};
 use crate::row::Batch;
 use crate::stats::{Mean, PairedRate, Rate};
@@ -174,7 +175,7 @@ pub fn markdown(batch: &Batch, summary: &Summary) -> String {
                     continue;
                 }
                 let (m, b) = (metric.spec().short, by.spec().short);
-                let _ = writeln!(md, "\n{} by {b} ({truth}):\n", m);
+                let _ = writeln!(md, "\n{} by {b} ({truth}):\n", capitalized(m));
                 let columns = [
                     "plan".to_string(),
                     format!("{b} runs"),

@@ -599,11 +599,7 @@ impl Metric {
 
     /// Its figure caption: the title, capitalized.
     pub fn caption(self) -> String {
-        let title = self.spec().title;
-        let mut chars = title.chars();
-        chars.next().map_or(String::new(), |first| {
-            first.to_uppercase().chain(chars).collect()
-        })
+        crate::format::capitalized(self.spec().title)
     }
 }
 

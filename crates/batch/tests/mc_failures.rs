@@ -243,3 +243,43 @@ fn worst_runs_rank_collisions_then_deceleration_then_index() {
     assert_eq!((row.scenario.as_str(), row.plan), ("free_road", Policy::A));
     assert_eq!(log_name(&row), "free_road_A_seed42.mcap");
 }
+
+#[test]
+fn the_collision_rate_is_split_by_avoidable() {
+    // The stand-in: real runs 5..9, avoidable where i % 3 == 0 (6, 9), A collides where
+    // i % 4 == 1 (5, 9): among the avoidable 1 of 2, among the others (5, 7, 8) 1 of 3.
+    let batch = common::mc(
+        &scenarios(&["free_road"]),
+        &settings(1),
+        common::stand_in_run,
+    );
+    let summary = summarize(&batch);
+    let group = |plan, real| {
+        summary.scenarios[0]
+            .groups
+            .iter()
+            .find(|g| g.plan == plan && g.suspect_real == real)
+            .expect("group")
+    };
+    let split = group(Policy::A, true)
+        .splits
+        .get(Metric::Collision)
+        .expect("split");
+    assert_eq!(split.by, "avoidable");
+    assert_eq!((split.yes.count, split.yes.n), (1, 2));
+    assert_eq!((split.no.count, split.no.n), (1, 3));
+    // Phantom runs have no avoidable: neither side counts them.
+    let phantom = group(Policy::A, false)
+        .splits
+        .get(Metric::Collision)
+        .expect("split");
+    assert_eq!((phantom.yes.n, phantom.no.n), (0, 0));
+    let dir = tempfile::tempdir().expect("tmp");
+    write_tables(&batch, dir.path()).expect("written");
+    let md = std::fs::read_to_string(dir.path().join("summary.md")).expect("summary.md");
+    assert!(md.contains("Collision by avoidable (real suspect):"), "{md}");
+    assert!(
+        md.contains("| A | 2 | 50.00 % [9.45, 90.55] | 3 | 33.33 % [6.15, 79.23] |"),
+        "{md}"
+    );
+}
