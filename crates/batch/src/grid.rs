@@ -300,11 +300,15 @@ impl Grid {
     }
 
     /// The `--set` assignments that reproduce a run of `cell` on top of `set`, in the order
-    /// the scenario applies them.
-    pub fn assignments(&self, cell: &Cell, set: &[Override]) -> Vec<String> {
+    /// the scenario applies them; the problem when a path of `set` is also the grid's.
+    pub fn assignments(
+        &self,
+        cell: &Cell,
+        set: &[Override],
+    ) -> Result<Vec<String>, phantasis_scenario::Problem> {
         let mut all: Vec<Override> = set.to_vec();
         all.extend(self.overrides(cell));
-        phantasis_scenario::Overrides::new(all).map_or_else(|_| Vec::new(), |o| o.assignments())
+        phantasis_scenario::Overrides::new(all).map(|o| o.assignments())
     }
 }
 

@@ -112,21 +112,21 @@ fn sweep_runs_csv(sweep: &Sweep, out: &Path) -> Result<(PathBuf, Vec<u8>), Batch
             .map(|a| a.path().to_string())
             .collect(),
     };
+    let refused = |m: String| BatchError::Refused(format!("{}: {m}", path.display()));
     let set: Vec<Override> = sweep
         .scenario
         .set
         .iter()
-        .filter_map(|a| Override::assign(a).ok())
-        .collect();
-    let cells: Vec<(Vec<String>, String)> = sweep
-        .grid
-        .cells()
-        .iter()
-        .map(|c| {
-            let flags = set_flags(&sweep.grid.assignments(c, &set));
-            (sweep.grid.shown(c), flags)
-        })
-        .collect();
+        .map(|a| Override::assign(a).map_err(|m| refused(format!("--set {a}: {m}"))))
+        .collect::<Result<_, _>>()?;
+    let mut cells: Vec<(Vec<String>, String)> = Vec::new();
+    for c in sweep.grid.cells() {
+        let assignments = sweep
+            .grid
+            .assignments(c, &set)
+            .map_err(|p| refused(p.to_string()))?;
+        cells.push((sweep.grid.shown(c), set_flags(&assignments)));
+    }
     let lines = sweep.batches.iter().zip(&cells).enumerate().flat_map(
         |(cell, (batch, (values, flags)))| {
             let schema = &schema;

@@ -277,7 +277,10 @@ fn the_collision_rate_is_split_by_avoidable() {
     let dir = tempfile::tempdir().expect("tmp");
     write_tables(&batch, dir.path()).expect("written");
     let md = std::fs::read_to_string(dir.path().join("summary.md")).expect("summary.md");
-    assert!(md.contains("Collision by avoidable (real suspect):"), "{md}");
+    assert!(
+        md.contains("Collision by avoidable (real suspect):"),
+        "{md}"
+    );
     assert!(
         md.contains("| A | 2 | 50.00 % [9.45, 90.55] | 3 | 33.33 % [6.15, 79.23] |"),
         "{md}"

@@ -30,10 +30,10 @@
 use phantasis_model::time::micros_to_secs;
 use phantasis_model::{Micros, ObjectScript, Origin, PhantomSource, PlanResult};
 use phantasis_scenario::Instance;
-use phantasis_sim::{phantom_path_state, ReferencePath};
+use phantasis_sim::{object_path_state, phantom_path_state, ReferencePath};
 use serde::{Deserialize, Serialize};
 
-use crate::frame::{Episode, Frame, ObjectFrame, SensorRecord};
+use crate::frame::{in_lane, Episode, Frame, ObjectFrame, SensorRecord};
 
 /// Pins closer together than this, m, stand still.
 pub const STANDSTILL_M: f64 = 1e-6;
@@ -275,13 +275,7 @@ impl FullBrake {
 
 /// Whether a full brake from the ego's state at `t_us` avoids the real suspect `o` (module
 /// docs).
-fn avoidable(
-    instance: &Instance,
-    episode: &Episode,
-    o: &ObjectScript,
-    path: &ReferencePath,
-    t_us: Micros,
-) -> bool {
+fn avoidable(instance: &Instance, episode: &Episode, o: &ObjectScript, t_us: Micros) -> bool {
     let Some(frame) = frame_at(&episode.frames, t_us) else {
         return false;
     };
@@ -303,11 +297,11 @@ fn avoidable(
     let mut t = t_us;
     while t <= timing.duration_us {
         let t_s = micros_to_secs(t);
-        if let Some(f) = ObjectFrame::of(o, t_s, path, instance.lane_width_m) {
+        if let Some(st) = object_path_state(o, t_s) {
+            let rear = st.s_m - 0.5 * o.length_m;
             let front = brake.position(micros_to_secs(t - t_us));
-            let overlaps =
-                front >= f.rear_s && front - episode.ego_length_m < f.rear_s + o.length_m;
-            if f.in_lane && overlaps {
+            let overlaps = front >= rear && front - episode.ego_length_m < rear + o.length_m;
+            if in_lane(st.d_m, o.width_m, instance.lane_width_m) && overlaps {
                 return false;
             }
         }
@@ -373,8 +367,8 @@ pub fn compute(instance: &Instance, episode: &Episode) -> Diagnostics {
         track_rebirths: rebirths(&episode.sensor, origin),
         ..Diagnostics::default()
     };
-    if let (true, Some(Script::Real(o)), Some(path)) = (instance.suspect.real, suspect, &path) {
-        d.avoidable = Some(listed_us.is_some_and(|t| avoidable(instance, episode, o, path, t)));
+    if let (true, Some(Script::Real(o))) = (instance.suspect.real, suspect) {
+        d.avoidable = Some(listed_us.is_some_and(|t| avoidable(instance, episode, o, t)));
     }
     for plan in &episode.plans {
         match plan_z_reason(&plan.result, instance.planner.pin) {

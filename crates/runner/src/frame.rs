@@ -22,10 +22,15 @@ pub struct ObjectFrame {
     pub in_lane: bool,
 }
 
+/// Whether an object `width_m` wide whose centre is `d_m` beside the path overlaps the ego's
+/// lane, `lane_width_m` wide: its offset is below half the lane width plus half its width.
+pub fn in_lane(d_m: f64, width_m: f64, lane_width_m: f64) -> bool {
+    d_m.abs() < 0.5 * (lane_width_m + width_m)
+}
+
 impl ObjectFrame {
-    /// The object of `script` at `t_s` on `path` (`None` before it appears): in the ego's
-    /// lane when its centre's lateral offset is below half the lane width (m) plus half its
-    /// own width.
+    /// The object of `script` at `t_s` on `path` (`None` before it appears), in the lane of
+    /// [`in_lane`].
     pub fn of(
         script: &ObjectScript,
         t_s: f64,
@@ -39,7 +44,7 @@ impl ObjectFrame {
             bbox: plane.bbox,
             rear_s: state.s_m - 0.5 * script.length_m,
             speed_along_mps: state.speed_along_mps,
-            in_lane: state.d_m.abs() < 0.5 * (lane_width_m + script.width_m),
+            in_lane: in_lane(state.d_m, script.width_m, lane_width_m),
         })
     }
 }
