@@ -4,7 +4,7 @@
 # resubmitted goes on from its journal. Submit with scripts/slurm/submit.sh, or by hand:
 #
 #   sbatch --array=1-N --export=ALL,PHANTASIS_BIN=/abs/phantasis,PHANTASIS_OUT=/abs/dir \
-#       scripts/slurm/sweep-array.sbatch SCENARIO --tp LIST --fp LIST --runs R [--seed S]
+#       scripts/slurm/sweep-array.sbatch SCENARIO --grid PATH=V1,V2,... --runs R [--seed S]
 #
 # N is $PHANTASIS_SHARDS when set (needed to re-run one task alone: `--array=3` has a task
 # count of 1), else $SLURM_ARRAY_TASK_COUNT. Do not pass --threads, --shard, --out or
