@@ -1,23 +1,27 @@
 //! `index.html`: one self-contained static page per `mc` and sweep output directory, to open
 //! in a browser from the directory (no server, no network, no script).
 //!
-//! An `mc` page holds, per scenario, the headline table, its figure, the full tables and
-//! paired differences of [`crate::tables`], and its worst runs with the command that
-//! reproduces each and a link to its MCAP log in `logs/`. A sweep page holds its figures,
-//! a headline table (per cell and plan, the headline metrics the sweep estimates over all
-//! runs) and `sweep.csv` in full. Figures are inline: each SVG as a `data:image/svg+xml`
+//! An `mc` page holds, per scenario, its `--set` overrides, the headline table, its figure,
+//! the full tables, split rates, diagnostics and paired differences of [`crate::tables`],
+//! and its worst runs with the command that reproduces each and a link to its MCAP log in
+//! `logs/`. A sweep page holds its axes and overrides, its figures, a headline table (per
+//! cell and plan, the headline metrics the sweep estimates over all runs) and `sweep.csv`
+//! in full. Figures are inline: each SVG as a `data:image/svg+xml`
 //! image (base64), so the page is one file; styles are inline too. Text is escaped for
 //! HTML; the page depends on the results only, so it is byte-identical from run to run.
 
 use base64::Engine as _;
 use phantasis_runner::metrics::Metrics;
+use phantasis_scenario::set_flags;
 
 use crate::format::fixed;
 use crate::metric::Metric;
 use crate::row::Batch;
 use crate::summary::Summary;
 use crate::sweep::Sweep;
-use crate::tables::{full, headline, mean_text, paired, preamble, rate_text, truths, Table};
+use crate::tables::{
+    diagnostics, full, headline, mean_text, paired, preamble, rate_text, splits, truths, Table,
+};
 use crate::worst::{log_name, worst_runs};
 
 /// The report's file name in an output directory.
@@ -112,8 +116,8 @@ fn anchor(name: &str) -> String {
 }
 
 /// The worst runs of a scenario: plan, run, seed, what made them worst, the command that
-/// reproduces each and its log.
-fn worst_table(html: &mut String, batch: &Batch, scenario: &str, file: &str) {
+/// reproduces each (with the scenario's `--set` flags `set`) and its log.
+fn worst_table(html: &mut String, batch: &Batch, scenario: &str, file: &str, set: &str) {
     let k = batch.settings.log_worst();
     if k == 0 {
         return;
@@ -128,8 +132,13 @@ fn worst_table(html: &mut String, batch: &Batch, scenario: &str, file: &str) {
                 continue;
             };
             let name = log_name(row);
+            let set = if set.is_empty() {
+                String::new()
+            } else {
+                format!(" {set}")
+            };
             let command = format!(
-                "phantasis run {file} --plan {plan} --seed {} --mcap {name}",
+                "phantasis run {file} --plan {plan} --seed {}{set} --mcap {name}",
                 row.seed
             );
             html.push_str(&format!(
@@ -185,6 +194,13 @@ pub fn mc_page(batch: &Batch, summary: &Summary, figures: &[(String, String)]) -
             escape(&s.file),
             escape(&s.content_hash)
         ));
+        let set = set_flags(&s.set);
+        if !s.set.is_empty() {
+            html.push_str(&format!(
+                "<p>Overridden: <code>{}</code></p>\n",
+                escape(&set)
+            ));
+        }
         table(&mut html, &headline(s));
         if let Some((_, svg)) = figures.iter().find(|(name, _)| *name == s.scenario) {
             figure(&mut html, &format!("plots/{}.svg", s.scenario), svg);
@@ -195,12 +211,20 @@ pub fn mc_page(batch: &Batch, summary: &Summary, figures: &[(String, String)]) -
                 escape(s.kind.suspect_label(real))
             ));
             table(&mut html, &full(s, real));
+            for (caption, t) in splits(s, real) {
+                html.push_str(&format!("<p>{}:</p>\n", escape(&caption)));
+                table(&mut html, &t);
+            }
+            if let Some(d) = diagnostics(s, real) {
+                html.push_str("<p>Diagnostics:</p>\n");
+                table(&mut html, &d);
+            }
             if let Some(p) = paired(s, real) {
                 html.push_str("<p>Paired on the same seeds:</p>\n");
                 table(&mut html, &p);
             }
         }
-        worst_table(&mut html, batch, &s.scenario, &s.file);
+        worst_table(&mut html, batch, &s.scenario, &s.file, &set);
     }
     page(&title, &html)
 }
@@ -218,49 +242,47 @@ pub fn sweep_headline(sweep: &Sweep) -> Table {
         .rows
         .iter()
         .map(|row| {
-            let mut cells = vec![cell_label(&row.cell), row.plan.to_string()];
+            let mut cells = vec![sweep.grid.describe(&row.cell), row.plan.to_string()];
             cells.extend(metrics.iter().map(|&m| {
                 if m.is_rate() {
-                    rate_text(row.all.rate(m), 1)
+                    rate_text(row.all().rate(m), 1)
                 } else {
-                    mean_text(row.all.means.get(m), 2)
+                    mean_text(row.all().means.get(m), 2)
                 }
             }));
             cells
         })
         .collect();
     Table {
-        title: format!("{}: sweep headline, all runs", sweep.scenario),
+        title: format!("{}: sweep headline, all runs", sweep.scenario.name),
         columns,
         rows,
         note: None,
     }
 }
 
-/// A sweep cell in words: `tp 0.9, fp 0.6` and its other axes when set.
-pub fn cell_label(cell: &crate::grid::Cell) -> String {
-    let mut text = format!("tp {}, fp {}", cell.tp, cell.fp);
-    for (name, value) in [
-        ("prior", cell.prior),
-        ("assumed tp", cell.assumed_tp),
-        ("assumed fp", cell.assumed_fp),
-    ] {
-        if let Some(v) = value {
-            text.push_str(&format!(", {name} {v}"));
-        }
-    }
-    text
-}
-
 /// The page of a sweep directory: `figures` as (file name, SVG text), `csv` the text of
 /// `sweep.csv`.
 pub fn sweep_page(sweep: &Sweep, figures: &[(String, String)], csv: &str) -> String {
-    let title = format!("Detector-rate sweep of {}", sweep.scenario);
+    let paths: Vec<&str> = sweep.grid.axes().iter().map(|a| a.path()).collect();
+    let title = format!(
+        "Sweep of {} over {}",
+        sweep.scenario.name,
+        paths.join(" × ")
+    );
     let mut html = format!("<h1>{}</h1>\n", escape(&title));
-    html.push_str(&format!(
-        "<p>{} cells, plans {}, {} runs per cell (the same seeds in every cell), base seed {}. \
-         Rates with Wilson 95 % intervals, means with Student t 95 % intervals. Files: \
-         <a href=\"sweep.csv\">sweep.csv</a>.</p>\n",
+    let axes: Vec<String> = sweep
+        .grid
+        .axes()
+        .iter()
+        .map(|a| format!("`{}` = {}", a.path(), a.shown().join(", ")))
+        .collect();
+    let mut words = format!(
+        "Scenario `{}`. Axes: {}. {} cells, plans {}, {} runs per cell (the same seeds in \
+         every cell), base seed {}. Rates with Wilson 95 % intervals, means with Student t \
+         95 % intervals.",
+        sweep.scenario.file,
+        axes.join("; "),
         sweep.grid.cells().len(),
         sweep
             .settings
@@ -271,6 +293,17 @@ pub fn sweep_page(sweep: &Sweep, figures: &[(String, String)], csv: &str) -> Str
             .join(", "),
         sweep.settings.runs(),
         sweep.settings.base_seed()
+    );
+    if !sweep.scenario.set.is_empty() {
+        words.push_str(&format!(
+            " Overridden in every cell: `{}`.",
+            set_flags(&sweep.scenario.set)
+        ));
+    }
+    html.push_str(&format!(
+        "<p>{}</p>\n<p>Files: <a href=\"sweep.csv\">sweep.csv</a>, <a href=\"runs.csv\">\
+         runs.csv</a> (every run, with the <code>set</code> flags that reproduce it).</p>\n",
+        inline(&words)
     ));
     for (name, svg) in figures {
         figure(&mut html, name, svg);

@@ -9,7 +9,7 @@ use std::sync::atomic::AtomicBool;
 
 use common::{scenarios, stand_in, StopAfter, RUNS};
 
-use phantasis_batch::codec::{columns, Layout};
+use phantasis_batch::codec::{columns, Layout, Schema};
 use phantasis_batch::engine::{run_mc, Job, Selection};
 use phantasis_batch::metric::Metric;
 use phantasis_batch::output::write_tables;
@@ -91,13 +91,29 @@ fn a_failing_run_is_recorded_and_the_rest_completes() {
     write_tables(&batch, dir.path(), common::VERSION).expect("written");
     let csv = std::fs::read_to_string(dir.path().join("runs.csv")).expect("runs.csv");
     let lines: Vec<&str> = csv.lines().collect();
-    assert_eq!(lines[0], columns(Layout::Runs).join(","));
+    let schema = Schema {
+        draws: batch.draws.clone(),
+        axes: Vec::new(),
+    };
+    assert_eq!(lines[0], columns(Layout::Runs, &schema).join(","));
+    // free_road draws three fields: the failed run has its draws, but no metric and no set.
+    assert_eq!(schema.draws.len(), 3);
     let b2 = lines
         .iter()
         .find(|l| l.starts_with("free_road,B,2,"))
         .expect("row B 2");
+    let empty = ",".repeat(Metric::ALL.len() + 2);
     assert!(
-        b2.ends_with(",failed,,,,,,,,,,,,,panicked: injected fault in run 2"),
+        b2.ends_with(&format!("{empty}panicked: injected fault in run 2")),
+        "{b2}"
+    );
+    let drawn: Vec<String> = panicked
+        .drawn
+        .iter()
+        .map(|(_, v)| format!("{v:?}"))
+        .collect();
+    assert!(
+        b2.contains(&format!(",failed,{},", drawn.join(","))),
         "{b2}"
     );
     assert_eq!(summary.runs_failed, 2);
@@ -226,4 +242,53 @@ fn worst_runs_rank_collisions_then_deceleration_then_index() {
     };
     assert_eq!((row.scenario.as_str(), row.plan), ("free_road", Policy::A));
     assert_eq!(log_name(&row), "free_road_A_seed42.mcap");
+}
+
+#[test]
+fn the_collision_rate_is_split_by_avoidable() {
+    // The stand-in: real runs 5..9, avoidable where i % 3 == 0 (6, 9), A collides where
+    // i % 4 == 1 (5, 9): among the avoidable 1 of 2, among the others (5, 7, 8) 1 of 3.
+    let batch = common::mc(
+        &scenarios(&["free_road"]),
+        &settings(1),
+        common::stand_in_run,
+    );
+    let summary = summarize(&batch);
+    let group = |plan, real| {
+        summary.scenarios[0]
+            .groups
+            .iter()
+            .find(|g| g.plan == plan && g.suspect_real == real)
+            .expect("group")
+    };
+    let split = group(Policy::A, true)
+        .splits
+        .get(Metric::Collision)
+        .expect("split");
+    assert_eq!(split.by, "avoidable");
+    assert_eq!((split.yes.count, split.yes.n), (1, 2));
+    assert_eq!((split.no.count, split.no.n), (1, 3));
+    // Phantom runs have no avoidable: neither side counts them.
+    let phantom = group(Policy::A, false)
+        .splits
+        .get(Metric::Collision)
+        .expect("split");
+    assert_eq!((phantom.yes.n, phantom.no.n), (0, 0));
+    let dir = tempfile::tempdir().expect("tmp");
+    write_tables(&batch, dir.path(), common::VERSION).expect("written");
+    let md = std::fs::read_to_string(dir.path().join("summary.md")).expect("summary.md");
+    // The split is a table of the real-suspect runs only, a column per plan (A first).
+    let (phantom_part, real_part) = md
+        .split_once("### Runs: real suspect")
+        .expect("a section of real-suspect runs");
+    assert!(!phantom_part.contains("by avoidable"), "{md}");
+    assert!(real_part.contains("Collision by avoidable:\n"), "{md}");
+    assert!(
+        real_part.contains("\n| collision when avoidable | 50.00 % [9.45, 90.55] (1/2) |"),
+        "{md}"
+    );
+    assert!(
+        real_part.contains("\n| collision when not avoidable | 33.33 % [6.15, 79.23] (1/3) |"),
+        "{md}"
+    );
 }

@@ -217,9 +217,15 @@ fn a_sweep_writes_its_page_and_prints_its_size_and_headline() {
         stdout.starts_with("2 runs x 3 plans x 2 cells = 12 runs, all finished, of phantom_ahead"),
         "{stdout}"
     );
-    assert!(stdout.contains("\ntp 0.9, fp 0.2\n") && stdout.contains("\ntp 0.9, fp 0.6\n"));
+    assert!(
+        stdout.contains("\nsensor.tp=0.9 sensor.fp=0.2\n")
+            && stdout.contains("\nsensor.tp=0.9 sensor.fp=0.6\n"),
+        "{stdout}"
+    );
+    // Two heat maps, the advantage map and the line plot of the one varying axis.
     let html = std::fs::read_to_string(out.join("index.html")).expect("index.html");
-    assert_eq!(html.matches("data:image/svg+xml;base64,").count(), 3);
+    assert_eq!(html.matches("data:image/svg+xml;base64,").count(), 4);
+    assert!(out.join("lines.svg").exists());
     let last: Value =
         serde_json::from_str(text(&o.stderr).lines().last().expect("line")).expect("JSON");
     assert_eq!(

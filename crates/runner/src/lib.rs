@@ -16,6 +16,7 @@
 //! MCAP log), [`figure`] (the path-time figure) and [`meaning`] (what the plan letters and
 //! the suspect mean in a scenario, for every legend).
 
+pub mod diagnostics;
 pub mod episode;
 pub mod error;
 pub mod events;

@@ -1,8 +1,9 @@
-//! `phantasis run FILE --plan A|B|C [--seed N] [--mcap out.mcap] [--plot out.svg] [--json]`:
-//! one closed-loop episode; prints its metrics as a table (or JSON:
-//! `phantasis_batch::records::metric_values`, where an infinite number is `"inf"` and one
-//! that does not apply is `null`; the table writes `inf` and `n/a`), and writes its MCAP log
-//! and path-time figure when asked.
+//! `phantasis run FILE --plan A|B|C [--seed N] [--set PATH=VALUE]... [--mcap out.mcap]
+//! [--plot out.svg] [--json]`: one closed-loop episode; prints its metrics and diagnostics
+//! as a table (or JSON: `phantasis_batch::records::metric_values`, where an infinite number
+//! is `"inf"` and one that does not apply is `null`; the table writes `inf` and `n/a`), and
+//! writes its MCAP log and path-time figure when asked. The `seed` and `set` columns of a
+//! batch's `runs.csv` reproduce its row.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -32,6 +33,8 @@ pub struct Args {
     /// Write the path-time figure (SVG) of the run.
     #[arg(long, value_name = "OUT.svg")]
     pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub set: super::load::SetArgs,
 }
 
 fn parse_plan(s: &str) -> Result<Policy, String> {
@@ -43,14 +46,14 @@ fn parse_plan(s: &str) -> Result<Policy, String> {
 
 /// Runs the command.
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
-    let scenario = super::load::scenario(&args.file)?;
+    let scenario = super::load::scenario(&args.file, &args.set.set)?;
     let (instance, record) = drive(
         &scenario,
         Driver::Planner(args.plan),
         args.seed,
         &mut Workspace::default(),
     )?;
-    let m = metrics::compute(&record);
+    let m = metrics::compute(&instance, &record);
     if let Some(path) = &args.mcap {
         logging::write_mcap(
             path,
@@ -79,7 +82,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                 serde_json::Value::String(s) => s,
                 other => other.to_string(),
             };
-            println!("{name:<14} {text}");
+            println!("{name:<18} {text}");
         }
     }
     Ok(ExitCode::SUCCESS)
