@@ -22,10 +22,14 @@ pub mod world;
 
 pub use params::{DetectorRates, PlannerParams, Policy, RatesError, Weighting};
 pub use perception::{Detection, Origin, SensorPose, Track, TruthObject};
-pub use plan::{Branch, ObjectKind, ObjectPrediction, PlanRequest, PlanResult, Weights};
+pub use plan::{
+    Branch, CrossingConflict, Maneuver, ObjectKind, ObjectPrediction, PlanRequest, PlanResult,
+    Weights,
+};
 pub use time::Micros;
 pub use world::{
     ControllerParams, CrossingLane, EgoState, IntentionSettings, LateralMotion, MotionModel,
     ObjectScript, Occluder, OcclusionSettings, OrientedBox, PathFrame, PathSpec, PhantomSource,
-    PredictionModel, SensorSettings, Side, SpeedProfile, TrackerSettings, VehicleParams,
+    PredictionModel, ReleaseRule, SensorSettings, Side, SpeedProfile, TrackerSettings,
+    VehicleParams,
 };

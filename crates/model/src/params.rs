@@ -129,6 +129,15 @@ pub struct PlannerParams {
     /// brake to meet it, and a reserve the pins are inside is graded up to `b_z`. 0 turns
     /// both off: every such plan is plan Z.
     pub noise_tol: f64,
+    /// Reserve deceleration of hypothetical objects, m/s² (positive, at most `b_z`): every
+    /// plan that considers a hypothetical object keeps a stop at this deceleration possible
+    /// before it (graded up to `b_z` like any reserve). `None`: `b_safe`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub b_hypothetical: Option<f64>,
+    /// Post-encroachment time kept at a crossing conflict, s: passing, the ego's rear leaves
+    /// the conflict zone this long before the other vehicle's earliest arrival; yielding, the
+    /// ego stays before the zone until this long after the vehicle's latest exit.
+    pub conflict_margin: f64,
 }
 
 impl Default for PlannerParams {
@@ -162,6 +171,8 @@ impl Default for PlannerParams {
             j_z: 30.0,
             reinit_tolerance: 0.5,
             noise_tol: 0.5,
+            b_hypothetical: None,
+            conflict_margin: 1.0,
         }
     }
 }

@@ -75,6 +75,78 @@ pub struct PlanRequest {
     /// they stay confirmed while their existence is at least `p_release`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub confirmed: Vec<u64>,
+    /// A crossing conflict with a vehicle of unknown intention, if there is one: the planner
+    /// chooses between passing before it and yielding to it (Taş, Hauser & Stiller 2018).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub crossing: Option<CrossingConflict>,
+}
+
+/// Where a vehicle of unknown intention on a crossing lane meets the ego path, how it
+/// approaches, and the probability that it goes (does not yield).
+///
+/// Distances and speeds are along the vehicle's lane, at the request's `t_0`: `distance` from
+/// its front to the ego lane's edge, `speed` toward the ego path (`speed = speed_std = 0`: it
+/// is predicted standing). With the truncation `k` of the request's params its earliest arrival
+/// at the ego lane is `(distance - k·distance_std) / (speed + k·speed_std)` and its latest exit
+/// `(distance + exit_distance + k·distance_std) / (speed - k·speed_std)` (infinite where the
+/// speed bound is not positive), and, taken to yield, it never arrives when it can stop before
+/// the ego lane at `yield_decel`; `planner.md` states what the planner does with them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CrossingConflict {
+    /// Id of the vehicle's track. Its entry in `objects`, if it has one, is constrained through
+    /// the conflict (pass or yield) instead of by its own gap rows.
+    pub object: u64,
+    /// Start of the conflict zone on the ego path, m (absolute arc length of the ego's front
+    /// bumper, as `pinned`).
+    pub zone_start: f64,
+    /// End of the conflict zone on the ego path, m.
+    pub zone_end: f64,
+    /// Length of the ego, m: its rear is past the zone when its front is at
+    /// `zone_end + ego_length`.
+    pub ego_length: f64,
+    /// Distance from the vehicle's front to the ego lane's edge along its lane, m (mean).
+    pub distance: f64,
+    /// Standard deviation of `distance`, m (`>= 0`).
+    pub distance_std: f64,
+    /// How far the vehicle travels from entering the ego lane until its rear has left it, m
+    /// (the ego lane's width plus the vehicle's length).
+    pub exit_distance: f64,
+    /// Speed toward the ego path, m/s (mean).
+    pub speed: f64,
+    /// Standard deviation of `speed`, m/s (`>= 0`).
+    pub speed_std: f64,
+    /// Probability that the vehicle goes, in [0, 1].
+    pub p_go: f64,
+    /// Entropy threshold of the selection rule, nats, in (0, ln 2]: while `H(p_go)` is at least
+    /// this the planner postpones the decision.
+    #[serde(default = "default_h_max_nats")]
+    pub h_max_nats: f64,
+    /// Deceleration at which a vehicle that yields stops, m/s² (positive): once the vehicle
+    /// is taken to yield, it never arrives when it can stop before the ego lane at this.
+    #[serde(default = "default_yield_decel")]
+    pub yield_decel: f64,
+}
+
+fn default_h_max_nats() -> f64 {
+    crate::world::IntentionSettings::default().h_max_nats
+}
+
+fn default_yield_decel() -> f64 {
+    crate::world::OcclusionSettings::default().b_comfort_mps2
+}
+
+/// What the ego does at a crossing conflict.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Maneuver {
+    /// Its rear leaves the conflict zone before the vehicle's earliest arrival (branch "A").
+    Pass,
+    /// It stays before the conflict zone until the vehicle's latest exit (branch "B").
+    Yield,
+    /// Both, as the two branches of one combined plan weighted by `1 - p_go` and `p_go`: the
+    /// decision is postponed.
+    Undecided,
 }
 
 fn is_zero(x: &f64) -> bool {
@@ -129,9 +201,14 @@ pub struct PlanResult {
     /// none; at most `params.noise_tol`).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub relaxed_m: f64,
+    /// The maneuver at the request's crossing conflict (absent without one, for policy A,
+    /// which takes the vehicle to yield, and for plan Z).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub maneuver: Option<Maneuver>,
     /// The normalized total cost over the returned sequences (risk term included).
     pub cost: f64,
-    /// The branches: one for A, B and Z, two ("A", "B") for C.
+    /// The branches: one for A, B and Z, two ("A", "B") for C; at a crossing conflict "A"
+    /// passes and "B" yields.
     pub branches: Vec<Branch>,
     /// Wall-clock time of the solve, µs (not deterministic: no log holds it, and of the result
     /// files only a batch's `timing.csv`, the one file that differs between two runs).

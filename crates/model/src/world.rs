@@ -438,14 +438,40 @@ impl CrossingLane {
     }
 }
 
+/// How a tracked vehicle on a crossing lane releases the lane's hypothetical object (it
+/// stands between the ego and the hidden part of the lane and yields).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ReleaseRule {
+    /// Taş & Stiller 2018: its yield intention becomes clear by reducing its speed, a
+    /// deceleration of at least `release_decel_mps2` over `release_window_s`, and it can stop
+    /// before the ego lane at `b_comfort_mps2`.
+    #[default]
+    Deceleration,
+    /// It can stop before the ego lane at `b_comfort_mps2`, whether it brakes or not (a
+    /// capability only, kept for comparison).
+    Capability,
+}
+
 /// Settings of the hypothetical objects at the border of the field of view and of their
 /// release (Taş & Stiller 2018).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct OcclusionSettings {
     /// Comfortable deceleration: a tracked vehicle that can stop before the conflict zone
-    /// at it, `u²/(2 b_comfort) < distance`, is taken to yield, m/s² (positive).
+    /// at it, `u²/(2 b_comfort) < distance`, can yield, m/s² (positive).
     pub b_comfort_mps2: f64,
+    /// When a tracked vehicle on a crossing lane releases the lane.
+    pub release: ReleaseRule,
+    /// Window over which a tracked crossing vehicle's deceleration is observed for the
+    /// release, s (long enough that the tracker's speed noise does not show as braking: over
+    /// 0.5 s at 1 m/s², 26 of 200 cars that never brake did).
+    pub release_window_s: f64,
+    /// Deceleration over that window that shows a yield intention, m/s² (positive).
+    pub release_decel_mps2: f64,
+    /// Whether a hypothetical stopped vehicle stands at the end of the visible part of the
+    /// ego's own path (behind a curve's occluder, a parked vehicle, the sensor's range).
+    pub along_path: bool,
     /// Acceleration the ego is credited with when it checks whether it clears a conflict
     /// zone before a hypothetical object arrives, m/s² (positive).
     pub a_clear_mps2: f64,
@@ -463,6 +489,10 @@ impl Default for OcclusionSettings {
     fn default() -> Self {
         Self {
             b_comfort_mps2: 3.0,
+            release: ReleaseRule::Deceleration,
+            release_window_s: 1.0,
+            release_decel_mps2: 1.0,
+            along_path: false,
             a_clear_mps2: 1.0,
             detect_latency_s: 0.5,
             lane_step_m: 0.5,

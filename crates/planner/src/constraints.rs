@@ -13,10 +13,19 @@
 //!   plan to plan (recursive feasibility, the paper's Sec. V-B: after the part the next plan
 //!   pins, a safe stop must remain; without this row the next plan's pins may sit one step's
 //!   travel inside the bound and fall back to plan Z);
+//! - at a crossing conflict (`crate::conflict`), the pass row `-s_i <= -(zone_end +
+//!   ego_length)` at the deadline's index of the passing branch and the yield rows
+//!   `s_i + time_gap · v_i <= zone_start - d0` over the vehicle's occupancy of the yielding
+//!   branch;
 //! - the trust region `|x_c - x̄_c| <= Δ` of the sequential convex loop.
 //!
 //! The same rows check a returned solution: a row violated by more than 1e-6 relative to
 //! the magnitude of its terms makes the plan fall back to Z.
+//!
+//! Every row but the pass row grows with `s_i` and `v_i >= 0`: more motion can only violate
+//! it. That monotonicity is what makes the full brake a feasibility certificate
+//! ([`Constraints::infeasibility`]); the pass row shrinks with motion and has the fastest
+//! motion as its certificate instead ([`Constraints::unreachable`]).
 
 use phantasis_model::{ObjectPrediction, PlannerParams};
 
@@ -40,8 +49,24 @@ pub(crate) enum Kind {
     Gap(u64),
     /// The Plan-Z stopping point behind an object (its id).
     PlanZ(u64),
+    /// Passing a crossing vehicle (its id): the ego's rear past the zone by the deadline.
+    Pass(u64),
+    /// Yielding to a crossing vehicle (its id): before the zone while it can be in it.
+    Yield(u64),
     /// The trust region of the risk loop.
     Trust,
+}
+
+impl Kind {
+    /// Whether rows of this kind grow with `s_i` and `v_i >= 0` (every kind but the pass row
+    /// and the trust region; the speed and acceleration lower bounds are met by the full
+    /// brake itself).
+    pub fn grows_with_motion(self) -> bool {
+        matches!(
+            self,
+            Kind::SpeedMax | Kind::Gap(_) | Kind::PlanZ(_) | Kind::Yield(_)
+        )
+    }
 }
 
 /// A linear row `lin(x) <= upper`.
@@ -126,6 +151,18 @@ fn cone_relaxation(cone: &Cone, x: &[f64]) -> Option<f64> {
     Some(u1 * u1 / (4.0 * b) - y)
 }
 
+/// `s_i + time_gap · v_i` of one branch, `v_i` the forward difference (`v_{n-2}` at the last
+/// index, where none exists).
+fn gap_lin(layout: Layout, frame: &Frame, branch: usize, params: &PlannerParams, i: usize) -> Lin {
+    let g = params.time_gap / params.ts;
+    let terms = if i + 1 < layout.n {
+        [(i, 1.0 - g), (i + 1, g)]
+    } else {
+        [(i, 1.0 + g), (i - 1, -g)]
+    };
+    Lin::new(layout, frame, branch, &terms)
+}
+
 impl Row {
     /// `lin(x) - upper` (positive when violated) and the scale of its relative tolerance,
     /// `1 + |terms of lin at x| + |upper|`.
@@ -145,10 +182,19 @@ impl Constraints {
     }
 
     /// Adds a row with at least one free point; a later branch's row on shared points only
-    /// is left out, as branch 0 already has the identical row.
+    /// is left out, as branch 0 already has the identical row (every branch has its
+    /// kinematic rows and the gap rows of the objects all branches treat as real).
     fn push(&mut self, layout: Layout, lin: Lin, upper: f64, kind: Kind, at: (usize, usize)) {
         let first_own_col = if at.0 == 0 { 0 } else { layout.pin };
-        if lin.len > 0 && lin.touches_from(first_own_col) {
+        if lin.touches_from(first_own_col) {
+            self.push_own(lin, upper, kind, at);
+        }
+    }
+
+    /// Adds a row of one branch's own (no other branch has it) with at least one free point,
+    /// shared points included.
+    fn push_own(&mut self, lin: Lin, upper: f64, kind: Kind, at: (usize, usize)) {
+        if lin.len > 0 {
             self.rows.push(Row {
                 lin,
                 upper,
@@ -209,19 +255,53 @@ impl Constraints {
         object: &ObjectPrediction,
         from: usize,
     ) {
-        let g = params.time_gap / params.ts;
         for i in from.max(layout.pin + 1)..layout.n {
             if !object.is_present(i) {
                 continue;
             }
-            let terms = if i + 1 < layout.n {
-                [(i, 1.0 - g), (i + 1, g)]
-            } else {
-                [(i, 1.0 + g), (i - 1, -g)]
-            };
-            let lin = Lin::new(layout, frame, branch, &terms);
+            let lin = gap_lin(layout, frame, branch, params, i);
             let upper = lower_bound(object, i, params, frame) - params.d0;
             self.push(layout, lin, upper, Kind::Gap(object.id), (branch, i));
+        }
+    }
+
+    /// The pass row of one branch: `s_i >= clear` (m, absolute) at support point `i`, as
+    /// `-s_i <= -clear` (kept even at a pinned point when the pins miss it).
+    pub fn pass(
+        &mut self,
+        layout: Layout,
+        frame: &Frame,
+        branch: usize,
+        (clear, i): (f64, usize),
+        vehicle: u64,
+    ) {
+        let row = Row {
+            lin: Lin::new(layout, frame, branch, &[(i, -1.0)]),
+            upper: frame.origin - clear,
+            kind: Kind::Pass(vehicle),
+            at: (branch, i),
+        };
+        // A deadline at a pinned point is met or missed by the pins alone: a met one needs
+        // no row, a missed one stays for the fastest-motion certificate to report.
+        if row.lin.len > 0 || row_relaxation(&row, &[]).is_some() {
+            self.rows.push(row);
+        }
+    }
+
+    /// The yield rows of one branch: the gap row `s_i + time_gap · v_i <= stop` (m,
+    /// absolute) at every free support point `i` in `first..=last`.
+    pub fn yield_rows(
+        &mut self,
+        layout: Layout,
+        frame: &Frame,
+        branch: usize,
+        params: &PlannerParams,
+        (stop, first, last): (f64, usize, usize),
+        vehicle: u64,
+    ) {
+        for i in first.max(layout.pin + 1)..=last.min(layout.n - 1) {
+            let lin = gap_lin(layout, frame, branch, params, i);
+            self.push_own(lin, stop - frame.origin, Kind::Yield(vehicle), (branch, i));
         }
     }
 
@@ -303,37 +383,66 @@ impl Constraints {
     }
 
     /// Why the rows cannot all hold, when the full brake `brake` ([`Frame::full_brake`])
-    /// violates one: every row is then violated by every point that keeps `a_i >= a_min`
-    /// and `v_i >= 0`. Speed-limit, gap and Plan-Z rows grow with `s_i` and `v_i >= 0`, and
-    /// the full brake has the smallest of both at every index; it meets the other rows
-    /// (`a_min <= a_i <= 0 <= a_max`, `v_i >= 0`) itself. So the full brake is feasible
-    /// exactly when the problem is (trust rows excepted: call this before the risk loop).
-    /// `None` when the full brake meets every row and cone to [`CHECK_TOL`].
+    /// violates one that grows with motion: such a row is then violated by every point that
+    /// keeps `a_i >= a_min` and `v_i >= 0`. Speed-limit, gap, yield and Plan-Z rows grow with
+    /// `s_i` and `v_i >= 0`, and the full brake has the smallest of both at every index; it
+    /// meets the other rows (`a_min <= a_i <= 0 <= a_max`, `v_i >= 0`) itself. So without
+    /// pass rows the full brake is feasible exactly when the problem is (trust rows excepted:
+    /// call this before the risk loop). A pass row shrinks with motion: the full brake
+    /// violating it proves nothing, and with pass rows a full brake that meets every other
+    /// row only says that they do not make the problem infeasible on their own (the solver
+    /// decides; see [`Constraints::unreachable`] for the pass rows' own certificate).
+    /// `None` when the full brake meets every row that grows with motion, and every cone, to
+    /// [`CHECK_TOL`].
     ///
     /// [`Frame::full_brake`]: crate::grid::Frame::full_brake
     pub fn infeasibility(&self, brake: &[f64], names: &[&str]) -> Option<String> {
-        let monotone = |kind: Kind| matches!(kind, Kind::SpeedMax | Kind::Gap(_) | Kind::PlanZ(_));
         self.exceeded(brake, names)
-            .find(|&(kind, excess, _)| !excess.is_nan() && kind.is_none_or(monotone))
+            .find(|&(kind, excess, _)| !excess.is_nan() && kind.is_none_or(Kind::grows_with_motion))
             .map(|(_, excess, what)| {
                 format!("infeasible: even a full brake at a_min violates {what} by {excess:.3e}")
             })
     }
 
-    /// Relaxes every gap row and Plan-Z cone that the full brake `brake`
+    /// Why a pass row cannot hold, when the fastest motion `fastest` ([`Frame::fastest`])
+    /// violates one: no motion with `a_i <= a_max` and `v_i <= v_max` is farther at any index,
+    /// so every motion violates it. `None` when the fastest motion meets every pass row.
+    ///
+    /// [`Frame::fastest`]: crate::grid::Frame::fastest
+    pub fn unreachable(&self, fastest: &[f64], names: &[&str]) -> Option<String> {
+        self.exceeded(fastest, names)
+            .find(|&(kind, excess, _)| excess.is_nan() || matches!(kind, Some(Kind::Pass(_))))
+            .map(|(_, excess, what)| {
+                format!(
+                    "infeasible: even the fastest motion (a_max up to v_max) misses {what} by {excess:.3e} m: the ego cannot clear the conflict zone in time"
+                )
+            })
+    }
+
+    /// Whether any pass row is among the rows.
+    pub fn has_pass_rows(&self) -> bool {
+        self.rows.iter().any(|r| matches!(r.kind, Kind::Pass(_)))
+    }
+
+    /// Relaxes every gap or yield row and Plan-Z cone that the full brake `brake`
     /// ([`Frame::full_brake`]) violates by at most `tol` (m) just enough for the full brake
     /// to meet it, and returns the largest relaxation, m. `Err` with the reason when a row
-    /// or cone needs more than `tol`, or another kind of row is violated: the problem stays
-    /// infeasible. Only the pinned state can make the full brake violate a row: it has the
-    /// smallest position and speed at every index.
+    /// or cone needs more than `tol`, or another kind of row that grows with motion is
+    /// violated: the problem stays infeasible. Only the pinned state can make the full brake
+    /// violate such a row: it has the smallest position and speed at every index. Pass rows
+    /// are left as they are (the full brake is no measure of them).
     ///
     /// [`Frame::full_brake`]: crate::grid::Frame::full_brake
     pub fn relax(&mut self, brake: &[f64], tol: f64, names: &[&str]) -> Result<f64, String> {
         // First every shift is checked, then all are applied: a refusal changes nothing.
         let mut largest: f64 = 0.0;
-        for row in &self.rows {
+        let measured = |row: &&Row| !matches!(row.kind, Kind::Pass(_));
+        for row in self.rows.iter().filter(measured) {
             if let Some(excess) = row_relaxation(row, brake) {
-                if !matches!(row.kind, Kind::Gap(_)) || excess.is_nan() || excess > tol {
+                if !matches!(row.kind, Kind::Gap(_) | Kind::Yield(_))
+                    || excess.is_nan()
+                    || excess > tol
+                {
                     let (branch, i) = row.at;
                     return Err(format!(
                         "infeasible: even a full brake at a_min violates {:?} at index {i} of branch {} by {excess:.3e}",
@@ -354,7 +463,11 @@ impl Constraints {
                 largest = largest.max(shift);
             }
         }
-        for row in &mut self.rows {
+        for row in self
+            .rows
+            .iter_mut()
+            .filter(|r| !matches!(r.kind, Kind::Pass(_)))
+        {
             if let Some(excess) = row_relaxation(row, brake) {
                 row.upper += excess;
             }

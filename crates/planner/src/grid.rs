@@ -146,6 +146,30 @@ impl Frame {
         x
     }
 
+    /// The fastest motion from the pins in the variables of a layout: every branch follows
+    ///
+    /// ```text
+    /// d_i = min(2 d_{i-1} - d_{i-2} + a_max ts², d_{i-1} + v_max ts),   i = P+1..n-1,
+    /// ```
+    ///
+    /// an upper bound of every position that `a_i <= a_max` and `v_i <= v_max` allow (by
+    /// induction, `v_i <= min(v_{i-1} + a_max ts, v_max)`): no motion is farther at any index.
+    pub fn fastest(&self, layout: Layout, a_max: f64, v_max: f64) -> Vec<f64> {
+        let mut x = vec![0.0; layout.nvar()];
+        for branch in 0..layout.branches {
+            let (mut prev2, mut prev) = (self.pinned_rel[self.pin - 1], self.pinned_rel[self.pin]);
+            for i in self.pin + 1..layout.n {
+                let d =
+                    (2.0 * prev - prev2 + a_max * self.ts * self.ts).min(prev + v_max * self.ts);
+                if let Some(c) = layout.col(branch, i) {
+                    x[c] = d - self.base(i);
+                }
+                (prev2, prev) = (prev, d);
+            }
+        }
+        x
+    }
+
     /// Whether the full brake `brake` ([`Frame::full_brake`]) is the hold: the pins stand
     /// still, and every branch stays at `s_P`.
     pub fn holds(&self, layout: Layout, brake: &[f64]) -> bool {

@@ -38,18 +38,31 @@
 //!
 //! where branch B also keeps the gap to the most critical uncertain object (on its tail) and
 //! Plan-Z rows cover every object on the shared points, so the executed motion is fit for
-//! both futures. Plan Z brakes from the pinned state at `b_safe` with jerk at most `j_z`.
+//! both futures. Plan Z brakes from the pinned state at `b_z` with jerk at most `j_z`.
 //! The optional risk term `w_r Σ F_i(s_i + d_comfort)` (F the truncated normal's cdf) is
 //! handled by sequential convex programming with a trust region.
+//!
+//! At a **crossing conflict** (the request's `crossing`: a vehicle of unknown intention on a
+//! lane crossing the ego path, Taş, Hauser & Stiller 2018) the two homotopy classes of the
+//! ego's motion are rows (`conflict`): *pass*, `s_i >= zone_end + ego_length` at the last
+//! index before the vehicle's earliest arrival minus `conflict_margin`, and *yield*,
+//! `s_i + time_gap · v_i <= zone_start - d0` while it can be in the zone. Plan B yields; plan
+//! C follows the selection rule (`maneuver`): while the intention's entropy is at least
+//! `h_max_nats` it executes the *undecided* plan, a pass branch and a yield branch over one
+//! shared segment weighted `1 - p_go` and `p_go`, as long as that is feasible; otherwise the
+//! cheaper feasible maneuver.
 //!
 //! Key design decision: *one problem, built from the mathematics, solved exactly, in
 //! deviation coordinates, with a certificate.* The rows and cones are generated from
 //! `planner.md`'s formulas; the variables are deviations from the constant-speed
 //! extrapolation of the pins (absolute positions are badly conditioned). Each replan first
 //! checks feasibility exactly: the full brake at `a_min` from the pins has the smallest
-//! position and speed at every index, and every speed-limit, gap and Plan-Z row grows with
-//! both, so the problem is feasible exactly when the full brake is; otherwise it is plan Z
-//! at once. Then an active-set solve (`active`: Newton steps on the rows and cones held as
+//! position and speed at every index, and every speed-limit, gap, yield and Plan-Z row grows
+//! with both, so without pass rows the problem is feasible exactly when the full brake is;
+//! otherwise it is plan Z at once. A pass row shrinks with motion, so it is left out of that
+//! argument and has the fastest motion from the pins as its own certificate: a pass row the
+//! fastest motion misses makes the problem infeasible; between the two the solver decides.
+//! Then an active-set solve (`active`: Newton steps on the rows and cones held as
 //! equalities, with P's sparse factorization) returns the optimum when it can prove it — a
 //! Karush-Kuhn-Tucker certificate: every row and cone met, every multiplier nonnegative,
 //! stationarity to 1e-8. When it cannot (the risk term on, a branch weight of 0, too many
@@ -64,14 +77,17 @@
 //! iterations: 0 when the certificate decided. Malformed requests are [`PlanError`]s naming
 //! the field.
 //!
-//! Modules follow the mathematics: `grid` (indices, differences, deviation coordinates),
-//! `cost` (eq. 1 and its quadratic form), `constraints` (speed, acceleration, gap, Plan-Z
-//! cones, trust region, the solution check), `policies` (A, B, C, Z, the most critical
-//! object, eq. 5, the brake profile), `risk` (the risk term and its convexification),
-//! `active` (the certified active-set solve), `solve` (one replan in stages, a file each:
-//! problem assembly, the reference solve, screening, clarabel and its solver cache, the
-//! risk term's sequential convex loop, the workspace, and the orchestration with the
-//! feasibility check and the fallback rules) and `validate` (the request).
+//! Modules follow the mathematics: `grid` (indices, differences, deviation coordinates, the
+//! full brake and the fastest motion), `cost` (eq. 1 and its quadratic form), `constraints`
+//! (speed, acceleration, gap, pass and yield rows, Plan-Z cones, trust region, the solution
+//! check and the certificates), `conflict` (the crossing vehicle's occupancy and where pass
+//! and yield rows go), `maneuver` (the selection rule), `policies` (A, B, C, Z, the most
+//! critical object, eq. 5, the reserves, the brake profile), `risk` (the risk term and its
+//! convexification), `active` (the certified active-set solve), `solve` (one replan in
+//! stages, a file each: problem assembly, the reference solve, screening, clarabel and its
+//! solver cache, the risk term's sequential convex loop, the workspace, one setup's solve with
+//! the feasibility checks and the fallback rules, plan C's maneuvers at a conflict, and the
+//! entry) and `validate` (the request).
 //!
 //! [`Workspace::last_stats`] tells which stage decided the last plan and how much each did
 //! ([`SolveStats`]). [`SolverOptions`] switch stages off (the full-brake check, the
@@ -80,9 +96,11 @@
 //! described above.
 
 mod active;
+mod conflict;
 mod constraints;
 mod cost;
 mod grid;
+mod maneuver;
 mod policies;
 mod risk;
 mod solve;
@@ -90,6 +108,7 @@ mod validate;
 
 pub use cost::branch_cost;
 pub use grid::{derivatives, initial_pins};
-pub use policies::{binary_entropy, plan_z, select_alternative, weights, Alternative, Selection};
+pub use maneuver::{binary_entropy, decide, postpones};
+pub use policies::{plan_z, weights};
 pub use solve::{plan, SolvePath, SolveStats, SolverOptions, Workspace};
 pub use validate::{validate, PlanError};

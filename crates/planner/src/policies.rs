@@ -22,14 +22,22 @@
 //! policy.
 //!
 //! Every branch's tail brakes at most `b_comfort` while a plan that does exists
-//! ([`Setup::tail_decel`]); and the reserve of an object whose `b_safe` stopping distance
-//! the pins are already inside is graded up to `b_z` ([`reserve`]).
+//! ([`Setup::tail_decel`]); and the reserve of an object whose stopping distance the pins are
+//! already inside is graded up to `b_z` ([`reserve`]; a hypothetical object's reserve is
+//! `b_hypothetical` when set).
+//!
+//! At a crossing conflict ([`setup`]) the vehicle's own object gets no gap rows: A leaves it
+//! out (the vehicle is taken to yield), B yields to it, and C's branches are the maneuvers it
+//! is given (pass "A", yield "B", or both, undecided, weighted `1 - p_go` and `p_go`), their
+//! rows placed by [`ConflictRows`] from the vehicle's occupancy under the hypothesis the rule
+//! assumes.
 
 use phantasis_model::{
-    Branch, DetectorRates, ObjectKind, ObjectPrediction, PlanRequest, PlannerParams, Policy,
-    Weighting, Weights,
+    Branch, CrossingConflict, DetectorRates, Maneuver, ObjectKind, ObjectPrediction, PlanRequest,
+    PlannerParams, Policy, Weighting, Weights,
 };
 
+use crate::conflict::{clear_s, stop_s, Deadline, Intention, Occupancy};
 use crate::grid::derivatives;
 
 /// Plan C's normalized branch weights for an uncertain object of existence `p`.
@@ -53,63 +61,6 @@ pub fn weights(p: f64, rates: &DetectorRates, weighting: Weighting) -> Weights {
         }
     } else {
         Weights { a: 0.5, b: 0.5 }
-    }
-}
-
-/// Binary entropy of an intention probability, nats: `H(p) = -p ln p - (1-p) ln(1-p)`
-/// (`H(0) = H(1) = 0`, `H(1/2) = ln 2`). NaN for `p` outside [0, 1].
-pub fn binary_entropy(p: f64) -> f64 {
-    if !(0.0..=1.0).contains(&p) {
-        return f64::NAN;
-    }
-    let term = |x: f64| if x > 0.0 { -x * x.ln() } else { 0.0 };
-    term(p) + term(1.0 - p)
-}
-
-/// One maneuver alternative at a crossing conflict with a vehicle of unknown intention.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Alternative {
-    /// Pass before the other vehicle (it yields).
-    Pass,
-    /// Yield to it (it goes).
-    Yield,
-}
-
-/// What the ego executes: one decided alternative, or the undecided combined motion.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Selection {
-    /// The single-branch plan of this alternative.
-    Decided(Alternative),
-    /// Plan C's combined plan of both alternatives, weighted by the intention probabilities.
-    Undecided,
-}
-
-/// The selection rule of decision-time postponing (Taş, Hauser & Stiller 2018), for the
-/// probability `p_go` that the other vehicle goes and the costs of the two single-branch
-/// plans (`None`: that alternative is infeasible, its plan fell back to plan Z):
-///
-/// - while the intention is uncertain, `H(p_go) >= h_max_nats`: [`Selection::Undecided`];
-/// - otherwise the likely intention is "go" when `p_go > 1/2`, else "yield"; the
-///   alternatives consistent with it are {Yield} for "go" (passing before a vehicle that
-///   goes is a collision course) and {Pass, Yield} for "yield" (yielding is always
-///   consistent, only slower); the feasible consistent alternative of lowest cost is
-///   executed (a tie goes to Yield); with none feasible, the combined motion.
-pub fn select_alternative(
-    p_go: f64,
-    h_max_nats: f64,
-    cost_pass: Option<f64>,
-    cost_yield: Option<f64>,
-) -> Selection {
-    let h = binary_entropy(p_go);
-    if h.is_nan() || h >= h_max_nats {
-        return Selection::Undecided;
-    }
-    let pass = if p_go > 0.5 { None } else { cost_pass };
-    match (pass, cost_yield) {
-        (Some(p), Some(y)) if p < y => Selection::Decided(Alternative::Pass),
-        (_, Some(_)) => Selection::Decided(Alternative::Yield),
-        (Some(_), None) => Selection::Decided(Alternative::Pass),
-        (None, None) => Selection::Undecided,
     }
 }
 
@@ -211,6 +162,8 @@ pub(crate) struct BranchSpec {
     pub weight: f64,
     /// `(object index, first index of its gap rows)` of every object it treats as real.
     pub real: Vec<(usize, usize)>,
+    /// Its maneuver at the request's crossing conflict: the pass row or the yield rows.
+    pub maneuver: Option<Maneuver>,
 }
 
 /// What a policy asks of the optimization.
@@ -225,6 +178,47 @@ pub(crate) struct Setup {
     /// Largest deceleration of every branch's tail, m/s² (positive): `b_comfort` (at most
     /// `-a_min`), or `-a_min` when the bound is off or no plan keeps to it.
     pub tail_decel: f64,
+    /// The rows of the request's crossing conflict, when a branch has a maneuver.
+    pub conflict: Option<ConflictRows>,
+}
+
+/// Where the rows of a crossing conflict go (see [`crate::conflict`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ConflictRows {
+    /// The vehicle's track id.
+    pub vehicle: u64,
+    /// The pass row: the ego's front at least here (m, absolute) at this support point;
+    /// `None` when the vehicle arrives beyond the horizon (or never).
+    pub pass: Option<(f64, usize)>,
+    /// The yield rows: the ego's front before this (m, absolute) at the support points from
+    /// the first to the last; `None` when the vehicle arrives beyond the horizon.
+    pub yield_rows: Option<(f64, usize, usize)>,
+}
+
+impl ConflictRows {
+    /// The rows of a request's conflict for a vehicle that goes or yields; a deadline before
+    /// `t_0` becomes a row at index 0.
+    pub fn of(conflict: &CrossingConflict, params: &PlannerParams, intention: Intention) -> Self {
+        let occupancy = Occupancy::of(conflict, params.truncation_k, intention);
+        let pass = match occupancy.deadline(params) {
+            Deadline::None => None,
+            Deadline::Past => Some((clear_s(conflict), 0)),
+            Deadline::At(i) => Some((clear_s(conflict), i)),
+        };
+        let yield_rows = occupancy
+            .yield_window(params)
+            .map(|(first, last)| (stop_s(conflict, params), first, last));
+        ConflictRows {
+            vehicle: conflict.object,
+            pass,
+            yield_rows,
+        }
+    }
+
+    /// Whether the vehicle arrives beyond the horizon (or never): no rows at all.
+    pub fn is_empty(&self) -> bool {
+        self.pass.is_none() && self.yield_rows.is_none()
+    }
 }
 
 /// Whether tracked object `k` of a request counts as confirmed: its existence is at least
@@ -272,18 +266,42 @@ pub(crate) fn most_critical(
 }
 
 /// The setup of policy A, B or C for a validated request (`None` for plan Z, which has no
-/// optimization).
-pub(crate) fn setup(request: &PlanRequest) -> Option<Setup> {
+/// optimization). With a crossing conflict, `maneuver` and `intention` are plan C's (the
+/// selection rule's choice and the hypothesis its rows assume; A ignores them, B takes the
+/// vehicle to go); without one they are ignored.
+///
+/// At a crossing conflict the vehicle's own object, if the request has it, gets no gap rows:
+/// policy A takes the vehicle to yield and leaves it out altogether; B yields to it (its
+/// single branch "B" has the yield rows; the pass row instead when `maneuver` is pass, for
+/// an ego that can no longer yield) and keeps its Plan-Z rows; C plans the maneuver it
+/// is given: pass (one branch "A" with the pass row), yield (one branch "B" with the yield
+/// rows) or undecided (both, weighted `1 - p_go` and `p_go`), and keeps the vehicle's Plan-Z
+/// rows. With a conflict plan C's branches are the maneuvers, so an uncertain object gets
+/// Plan-Z rows only, like a hypothetical one.
+pub(crate) fn setup(
+    request: &PlanRequest,
+    maneuver: Maneuver,
+    intention: Intention,
+) -> Option<Setup> {
     let params = &request.params;
     let pin = params.pin;
+    let conflict = crate::conflict::active(request);
+    let vehicle = conflict.and_then(|c| {
+        request
+            .objects
+            .iter()
+            .position(|o| o.id == c.object && o.kind == ObjectKind::Tracked)
+    });
     let present: Vec<usize> = (0..request.objects.len())
         .filter(|&k| (pin + 1..params.n).any(|i| request.objects[k].is_present(i)))
         .collect();
     let (hypothetical, tracked): (Vec<usize>, Vec<usize>) = present
         .iter()
         .partition(|&&k| request.objects[k].kind == ObjectKind::Hypothetical);
-    let (confirmed, uncertain): (Vec<usize>, Vec<usize>) =
-        tracked.iter().partition(|&&k| is_confirmed(request, k));
+    let (confirmed, uncertain): (Vec<usize>, Vec<usize>) = tracked
+        .iter()
+        .filter(|&&k| Some(k) != vehicle)
+        .partition(|&&k| is_confirmed(request, k));
     // Hypothetical objects: real for B, Plan-Z rows only for C, ignored by A.
     let considered_c: Vec<usize> = tracked.iter().chain(&hypothetical).copied().collect();
     let free = pin + 1;
@@ -293,30 +311,77 @@ pub(crate) fn setup(request: &PlanRequest) -> Option<Setup> {
     } else {
         -params.a_min
     };
-    let single = |name, real| Setup {
-        branches: vec![BranchSpec {
-            name,
-            weight: 1.0,
-            real,
-        }],
+    let branch = |name, weight, real, maneuver| BranchSpec {
+        name,
+        weight,
+        real,
+        maneuver,
+    };
+    let intention = match request.policy {
+        Policy::C => intention,
+        _ => Intention::Goes,
+    };
+    let rows = conflict.map(|c| ConflictRows::of(c, params, intention));
+    let single = |name, real, maneuver: Option<Maneuver>| Setup {
+        branches: vec![branch(name, 1.0, real, maneuver)],
         considered: Vec::new(),
         weights: None,
         tail_decel,
+        conflict: maneuver.and(rows),
     };
-    Some(match request.policy {
-        Policy::Z => return None,
-        Policy::A => Setup {
+    let not_vehicle = |ks: &[usize]| -> Vec<usize> {
+        ks.iter().copied().filter(|&k| Some(k) != vehicle).collect()
+    };
+    Some(match (request.policy, conflict) {
+        (Policy::Z, _) => return None,
+        (Policy::A, _) => Setup {
             considered: confirmed.clone(),
-            ..single("A", real(&confirmed))
+            ..single("A", real(&confirmed), None)
         },
-        Policy::B => Setup {
+        (Policy::B, None) => Setup {
             considered: present.clone(),
-            ..single("B", real(&present))
+            ..single("B", real(&present), None)
         },
-        Policy::C => match most_critical(&request.objects, &uncertain, params) {
+        (Policy::B, Some(_)) => {
+            let own = match maneuver {
+                Maneuver::Pass => Maneuver::Pass,
+                Maneuver::Yield | Maneuver::Undecided => Maneuver::Yield,
+            };
+            Setup {
+                considered: present.clone(),
+                ..single("B", real(&not_vehicle(&present)), Some(own))
+            }
+        }
+        (Policy::C, Some(c)) => match maneuver {
+            Maneuver::Pass => Setup {
+                considered: considered_c,
+                ..single("A", real(&confirmed), Some(Maneuver::Pass))
+            },
+            Maneuver::Yield => Setup {
+                considered: considered_c,
+                ..single("B", real(&confirmed), Some(Maneuver::Yield))
+            },
+            Maneuver::Undecided => {
+                let w = Weights {
+                    a: 1.0 - c.p_go,
+                    b: c.p_go,
+                };
+                Setup {
+                    branches: vec![
+                        branch("A", w.a, real(&confirmed), Some(Maneuver::Pass)),
+                        branch("B", w.b, real(&confirmed), Some(Maneuver::Yield)),
+                    ],
+                    considered: considered_c,
+                    weights: Some(w),
+                    tail_decel,
+                    conflict: rows,
+                }
+            }
+        },
+        (Policy::C, None) => match most_critical(&request.objects, &uncertain, params) {
             None => Setup {
                 considered: considered_c,
-                ..single("A", real(&confirmed))
+                ..single("A", real(&confirmed), None)
             },
             Some(critical) => {
                 let w = weights(
@@ -328,20 +393,13 @@ pub(crate) fn setup(request: &PlanRequest) -> Option<Setup> {
                 real_b.push((critical, 2 * pin + 1));
                 Setup {
                     branches: vec![
-                        BranchSpec {
-                            name: "A",
-                            weight: w.a,
-                            real: real(&confirmed),
-                        },
-                        BranchSpec {
-                            name: "B",
-                            weight: w.b,
-                            real: real_b,
-                        },
+                        branch("A", w.a, real(&confirmed), None),
+                        branch("B", w.b, real_b, None),
                     ],
                     considered: considered_c,
                     weights: Some(w),
                     tail_decel,
+                    conflict: None,
                 }
             }
         },
@@ -349,11 +407,12 @@ pub(crate) fn setup(request: &PlanRequest) -> Option<Setup> {
 }
 
 /// The reserve deceleration of every considered object, in the order of `considered`, m/s²:
-/// `b_safe`, unless the pins are already inside the object's `b_safe` stopping distance,
-/// `s_P + t_react · v_pin + v_pin² / (2 b_safe) > Z_P - d0` (beyond the solution check's
+/// its base reserve `b` (`b_hypothetical`, when set, for a hypothetical object; `b_safe`
+/// otherwise), unless the pins are already inside the object's stopping distance at `b`,
+/// `s_P + t_react · v_pin + v_pin² / (2 b) > Z_P - d0` (beyond the solution check's
 /// relative tolerance, 1e-6 of the terms' magnitude, so that a state kept exactly on its
 /// bound by an active cone passes; `Z_P` is [`stop_bound`] at `P`). Such a reserve is
-/// graded: `b = v_pin² / (2 (Z_P - d0 - s_P - t_react · v_pin))`, the deceleration with
+/// graded: `v_pin² / (2 (Z_P - d0 - s_P - t_react · v_pin))`, the deceleration with
 /// which the pins are on the bound, when that is at most `b_z`; a new measurement that puts
 /// an object a little closer than the previous plan assumed so costs a little more
 /// deceleration, not the fallback. Beyond `b_z`, pins whose `b_z` stopping point is past the
@@ -362,34 +421,40 @@ pub(crate) fn setup(request: &PlanRequest) -> Option<Setup> {
 /// is graded.
 ///
 /// [`stop_bound`]: crate::constraints::stop_bound
-pub(crate) fn reserve(request: &PlanRequest, considered: &[usize]) -> Result<Vec<f64>, String> {
+pub(crate) fn reserve(request: &PlanRequest, considered: &[usize]) -> Result<Reserve, String> {
     let params = &request.params;
     let pin = params.pin;
     let (s, v, _) = pinned_state(&request.pinned, params.ts);
-    let graded = params.noise_tol > 0.0;
-    considered
+    let allowed = params.noise_tol > 0.0;
+    let mut graded = false;
+    let decel = considered
         .iter()
         .map(|&k| {
             let o = &request.objects[k];
+            let base = match o.kind {
+                ObjectKind::Hypothetical => params.b_hypothetical.unwrap_or(params.b_safe),
+                ObjectKind::Tracked => params.b_safe,
+            };
             if !o.is_present(pin) {
-                return Ok(params.b_safe);
+                return Ok(base);
             }
             let bound = crate::constraints::stop_bound(o, pin, params) - params.d0;
             let stop_at = |b: f64| s + params.t_react * v + v * v / (2.0 * b);
             // The tolerance of the solution check: a previous plan that kept this state
             // exactly on its Plan-Z bound (an active cone) must not fail here by round-off.
-            let tol = crate::constraints::CHECK_TOL * (1.0 + stop_at(params.b_safe).abs() + bound.abs());
-            if stop_at(params.b_safe) <= bound + tol {
-                return Ok(params.b_safe);
+            let tol = crate::constraints::CHECK_TOL * (1.0 + stop_at(base).abs() + bound.abs());
+            if stop_at(base) <= bound + tol {
+                return Ok(base);
             }
             let room = bound - s - params.t_react * v;
             let needed = if room > 0.0 { v * v / (2.0 * room) } else { f64::INFINITY };
-            if graded && needed <= params.b_z {
+            graded = allowed;
+            if allowed && needed <= params.b_z {
                 Ok(needed)
-            } else if graded && stop_at(params.b_z) - bound <= params.noise_tol {
+            } else if allowed && stop_at(params.b_z) - bound <= params.noise_tol {
                 Ok(params.b_z)
             } else {
-                let b = if graded { params.b_z } else { params.b_safe };
+                let b = if allowed { params.b_z } else { base };
                 Err(format!(
                     "object {} is inside the pinned stopping distance: stopping point {:.3} m at {b} m/s² is beyond its bound {bound:.3} m",
                     o.id,
@@ -397,7 +462,17 @@ pub(crate) fn reserve(request: &PlanRequest, considered: &[usize]) -> Result<Vec
                 ))
             }
         })
-        .collect()
+        .collect::<Result<Vec<f64>, String>>()?;
+    Ok(Reserve { decel, graded })
+}
+
+/// The reserve decelerations of a setup's considered objects ([`reserve`]).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Reserve {
+    /// Per considered object, m/s².
+    pub decel: Vec<f64>,
+    /// Whether any was graded above its base reserve.
+    pub graded: bool,
 }
 
 #[cfg(test)]
@@ -505,55 +580,6 @@ mod tests {
     }
 
     #[test]
-    fn binary_entropy_matches_hand_computed_values() {
-        assert_eq!(binary_entropy(0.0), 0.0);
-        assert_eq!(binary_entropy(1.0), 0.0);
-        assert!((binary_entropy(0.5) - std::f64::consts::LN_2).abs() < 1e-15);
-        // p = 0.1: -0.1 ln 0.1 - 0.9 ln 0.9 = 0.230259 + 0.094824 = 0.325083 nats.
-        assert!((binary_entropy(0.1) - 0.325_082_973_391_448_2).abs() < 1e-12);
-        assert!((binary_entropy(0.9) - binary_entropy(0.1)).abs() < 1e-15);
-        assert!(binary_entropy(1.2).is_nan());
-    }
-
-    #[test]
-    fn the_selection_rule_decides_only_below_the_entropy_threshold() {
-        // H(0.2) = 0.5004 nats, H(0.19) = 0.4862, H(0.81) = 0.4862.
-        let h = 0.5;
-        assert_eq!(
-            select_alternative(0.2, h, Some(1.0), Some(5.0)),
-            Selection::Undecided
-        );
-        // Likely yield: the cheaper of pass and yield.
-        assert_eq!(
-            select_alternative(0.19, h, Some(1.0), Some(5.0)),
-            Selection::Decided(Alternative::Pass)
-        );
-        assert_eq!(
-            select_alternative(0.19, h, Some(6.0), Some(5.0)),
-            Selection::Decided(Alternative::Yield)
-        );
-        // Likely go: passing is not consistent, however cheap.
-        assert_eq!(
-            select_alternative(0.81, h, Some(1.0), Some(5.0)),
-            Selection::Decided(Alternative::Yield)
-        );
-        // Infeasible alternatives are skipped; none feasible: undecided.
-        assert_eq!(
-            select_alternative(0.05, h, Some(1.0), None),
-            Selection::Decided(Alternative::Pass)
-        );
-        assert_eq!(
-            select_alternative(0.95, h, Some(1.0), None),
-            Selection::Undecided
-        );
-        // A tie goes to yielding.
-        assert_eq!(
-            select_alternative(0.05, h, Some(2.0), Some(2.0)),
-            Selection::Decided(Alternative::Yield)
-        );
-    }
-
-    #[test]
     fn hypothetical_objects_are_plan_z_rows_for_c_real_for_b_and_ignored_by_a() {
         let params = PlannerParams::default();
         let n = params.n;
@@ -571,26 +597,27 @@ mod tests {
             pinned: vec![0.0, 1.0, 2.0],
             objects: objects.clone(),
             confirmed: Vec::new(),
+            crossing: None,
         };
         let real_of =
             |s: &Setup, b: usize| s.branches[b].real.iter().map(|r| r.0).collect::<Vec<_>>();
-        let a = setup(&request(Policy::A)).unwrap();
+        let a = setup(&request(Policy::A), Maneuver::Undecided, Intention::Goes).unwrap();
         assert_eq!((real_of(&a, 0), a.considered.clone()), (vec![0], vec![0]));
-        let b = setup(&request(Policy::B)).unwrap();
+        let b = setup(&request(Policy::B), Maneuver::Undecided, Intention::Goes).unwrap();
         assert_eq!(
             (real_of(&b, 0), b.considered.clone()),
             (vec![0, 1, 2], vec![0, 1, 2])
         );
         // C: the hypothetical object (existence 1) is neither confirmed nor the critical
         // uncertain object (which is object 4, not the nearer hypothetical at 40 m).
-        let c = setup(&request(Policy::C)).unwrap();
+        let c = setup(&request(Policy::C), Maneuver::Undecided, Intention::Goes).unwrap();
         assert_eq!(real_of(&c, 0), vec![0]);
         assert_eq!(real_of(&c, 1), vec![0, 1]);
         assert_eq!(c.considered, vec![0, 1, 2]);
         // With only the hypothetical object, C is one branch with its Plan-Z rows.
         let mut alone = request(Policy::C);
         alone.objects = vec![objects[2].clone()];
-        let c = setup(&alone).unwrap();
+        let c = setup(&alone, Maneuver::Undecided, Intention::Goes).unwrap();
         assert_eq!(c.branches.len(), 1);
         assert!(c.branches[0].real.is_empty());
         assert_eq!(c.considered, vec![0]);

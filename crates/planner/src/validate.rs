@@ -1,7 +1,7 @@
 //! Request validation: every number of a [`PlanRequest`] is checked once, here, before any
 //! row is built, and every fault names its field (`objects[0].std[3] = -1 is negative`).
 
-use phantasis_model::{ObjectPrediction, PlanRequest, PlannerParams};
+use phantasis_model::{CrossingConflict, ObjectKind, ObjectPrediction, PlanRequest, PlannerParams};
 
 /// A malformed plan request. Solver outcomes are never errors: they become plan Z.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -107,9 +107,16 @@ fn check_params(p: &PlannerParams) -> Result<(), PlanError> {
         ("params.j_z", p.j_z, Positive),
         ("params.reinit_tolerance", p.reinit_tolerance, NonNegative),
         ("params.noise_tol", p.noise_tol, NonNegative),
+        ("params.conflict_margin", p.conflict_margin, NonNegative),
     ];
     for (field, value, domain) in numbers {
         check(field, value, domain)?;
+    }
+    if let Some(b) = p.b_hypothetical {
+        check("params.b_hypothetical", b, Positive)?;
+        if b > p.b_z {
+            return Err(invalid("params.b_hypothetical", b, "is above params.b_z"));
+        }
     }
     if p.a_min >= p.a_max {
         return Err(invalid(
@@ -199,12 +206,60 @@ fn check_object(index: usize, object: &ObjectPrediction, n: usize) -> Result<(),
     Ok(())
 }
 
-/// Checks a request completely: settings, detector rates, pins and objects.
+/// Checks a crossing conflict against its request's objects: finite numbers, a zone that
+/// ends after it starts, positive lengths and `yield_decel`, nonnegative standard deviations,
+/// `p_go` in [0, 1], `h_max_nats` in (0, ln 2], and a vehicle that is not a hypothetical
+/// object.
+fn check_crossing(c: &CrossingConflict, objects: &[ObjectPrediction]) -> Result<(), PlanError> {
+    use Domain::*;
+    let numbers = [
+        ("crossing.zone_start", c.zone_start, Finite),
+        ("crossing.zone_end", c.zone_end, Finite),
+        ("crossing.ego_length", c.ego_length, Positive),
+        ("crossing.distance", c.distance, Finite),
+        ("crossing.distance_std", c.distance_std, NonNegative),
+        ("crossing.exit_distance", c.exit_distance, Positive),
+        ("crossing.speed", c.speed, Finite),
+        ("crossing.speed_std", c.speed_std, NonNegative),
+        ("crossing.p_go", c.p_go, Probability),
+        ("crossing.h_max_nats", c.h_max_nats, Positive),
+        ("crossing.yield_decel", c.yield_decel, Positive),
+    ];
+    for (field, value, domain) in numbers {
+        check(field, value, domain)?;
+    }
+    if c.zone_end <= c.zone_start {
+        return Err(invalid(
+            "crossing.zone_end",
+            c.zone_end,
+            "is not after crossing.zone_start",
+        ));
+    }
+    if c.h_max_nats > std::f64::consts::LN_2 {
+        return Err(invalid(
+            "crossing.h_max_nats",
+            c.h_max_nats,
+            "is above ln 2 (the largest binary entropy)",
+        ));
+    }
+    if let Some(k) = objects
+        .iter()
+        .position(|o| o.id == c.object && o.kind == ObjectKind::Hypothetical)
+    {
+        let reason = format!("is objects[{k}], a hypothetical object");
+        return Err(invalid("crossing.object", c.object, &reason));
+    }
+    Ok(())
+}
+
+/// Checks a request completely: settings, detector rates, pins, objects and the crossing
+/// conflict.
 ///
 /// Rejected: NaN or infinite numbers, a non-positive std, probabilities outside [0, 1],
 /// `pin < 1`, `n < 2·pin + 4`, `pinned` without exactly `pin + 1` entries or going
 /// backwards, per-index object arrays without exactly `n` entries, repeated object ids,
-/// inconsistent detector rates. (Unknown JSON fields are rejected by serde when parsing.)
+/// inconsistent detector rates, a crossing conflict outside [`check_crossing`]'s domains.
+/// (Unknown JSON fields are rejected by serde when parsing.)
 pub fn validate(request: &PlanRequest) -> Result<(), PlanError> {
     let p = &request.params;
     check_params(p)?;
@@ -245,6 +300,9 @@ pub fn validate(request: &PlanRequest) -> Result<(), PlanError> {
             let reason = format!("repeats objects[{first}].id");
             return Err(invalid(format!("objects[{index}].id"), object.id, &reason));
         }
+    }
+    if let Some(c) = &request.crossing {
+        check_crossing(c, &request.objects)?;
     }
     Ok(())
 }

@@ -65,6 +65,7 @@ fn request(params: PlannerParams, pinned: Vec<f64>, objects: Vec<ObjectPredictio
         pinned,
         objects,
         confirmed: Vec::new(),
+        crossing: None,
     }
 }
 

@@ -159,6 +159,7 @@ fn request(d: &SceneDraw) -> PlanRequest {
         pinned,
         objects,
         confirmed: Vec::new(),
+        crossing: None,
     }
 }
 

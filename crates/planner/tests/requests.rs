@@ -49,6 +49,7 @@ fn scene(policy: Policy) -> PlanRequest {
         pinned,
         objects,
         confirmed: Vec::new(),
+        crossing: None,
     }
 }
 

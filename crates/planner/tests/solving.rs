@@ -56,6 +56,7 @@ fn scene(policy: Policy, with_lead: bool) -> PlanRequest {
         pinned,
         objects,
         confirmed: Vec::new(),
+        crossing: None,
     }
 }
 
@@ -375,6 +376,7 @@ fn the_risk_loop_lowers_the_true_objective_at_every_accepted_step() {
         pinned,
         objects: vec![object(1, 1.0, vec![60.0; n], 2.0, 0.0)],
         confirmed: Vec::new(),
+        crossing: None,
     };
     let mut ws = Workspace::new();
     let result = plan(&request, &mut ws).unwrap();

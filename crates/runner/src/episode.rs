@@ -2,9 +2,11 @@
 //!
 //! ```text
 //! for every dt (integer µs):
-//!     every sensor cycle:      detect (per-cycle sensor stream; occluders hide), track
+//!     every sensor cycle:      detect (per-cycle sensor stream; occluders hide), track;
+//!                              crossing tracks' intention and braking, the visible path's end
 //!     every replanning period: plan k from the object list at t0 = k·P·ts
-//!                              (tracks, plus a hypothetical object per hidden crossing lane),
+//!                              (tracks, a hypothetical object per hidden crossing lane and at
+//!                              the end of the visible path, the crossing conflict),
 //!                              active on (t0 + P·ts, t0 + 2P·ts],
 //!                              pinned to plan k-1's points P..2P (rebuilt from the measured
 //!                              state when the ego deviates by more than the tolerance)
@@ -15,16 +17,16 @@
 //! planner consumes no randomness, so plans A, B and C on one seed see the same world and the
 //! same detector draws.
 
-use phantasis_model::time::micros_to_secs;
+use phantasis_model::time::{micros_to_secs, secs_to_micros};
 use phantasis_model::{
-    EgoState, Micros, ObjectKind, ObjectScript, OrientedBox, Origin, PhantomSource, PlanRequest,
-    Policy, SensorPose, Track, TruthObject, Weighting,
+    EgoState, Micros, ObjectScript, OrientedBox, Origin, PhantomSource, PlanRequest, Policy,
+    SensorPose, Track, TruthObject,
 };
-use phantasis_planner::{binary_entropy, select_alternative, Alternative, Selection};
 use phantasis_planner::{initial_pins, Workspace};
 use phantasis_scenario::Instance;
 use phantasis_sensor::{
-    hypothetical_objects, predict_objects, Detector, EgoOnPath, IntentionFilter, Scene, Tracker,
+    hypothetical_objects, nearest_conflict, path_sight_end, predict_objects, ConflictScene,
+    Detector, EgoOnPath, IntentionFilter, Scene, SightHistory, Tracker, YieldEvidence,
 };
 use phantasis_sim::{
     boxes_overlap, ego_box, front_bumper, front_s, object_path_state, object_plane_state,
@@ -76,6 +78,11 @@ pub fn episode(
         .as_ref()
         .map(IntentionFilter::new)
         .transpose()?;
+    let mut evidence = YieldEvidence::new(&instance.occlusion)?;
+    let mut sight = instance
+        .occlusion
+        .along_path
+        .then(|| SightHistory::new(secs_to_micros(instance.occlusion.detect_latency_s)));
     let dt_s = micros_to_secs(timing.dt_us);
 
     let mut ego = initial_state(instance, &path);
@@ -113,9 +120,21 @@ pub fn episode(
             let cycle = (t_us / timing.sensor_cycle_us) as u64;
             let detections = detector.observe(pose, &truths, &mut rng(seed, Stream::Sensor, cycle));
             tracker.update(t_us, &detections, &|x, y| detector.sees(pose, x, y))?;
+            let r_zone = 0.5 * instance.lane_width_m;
             if let Some(filter) = intentions.as_mut() {
-                let r_zone = 0.5 * instance.lane_width_m;
                 filter.update(t_us, tracker.tracks(), &instance.crossings, &path, r_zone);
+            }
+            evidence.update(t_us, tracker.tracks(), &instance.crossings, &path, r_zone);
+            if let Some(history) = sight.as_mut() {
+                let visible = |x: f64, y: f64| detector.sees(pose, x, y);
+                let end = path_sight_end(
+                    &path,
+                    ego_s,
+                    &visible,
+                    instance.sensor.range_m,
+                    instance.occlusion.lane_step_m,
+                );
+                history.observe(t_us, end);
             }
             sensor_records.push(SensorRecord {
                 t_us,
@@ -144,6 +163,8 @@ pub fn episode(
                 assumed: *tracker.assumed_rates(),
                 detector: &detector,
                 intentions: intentions.as_ref(),
+                evidence: &evidence,
+                sight_end_s_m: sight.as_ref().and_then(SightHistory::end_s_m),
                 workspace,
             })?;
             let s = record.result.branches[0].s.clone();
@@ -333,6 +354,10 @@ struct ReplanInput<'a> {
     assumed: phantasis_model::DetectorRates,
     detector: &'a Detector,
     intentions: Option<&'a IntentionFilter>,
+    /// Which crossing tracks have braked (the release of hidden lanes).
+    evidence: &'a YieldEvidence,
+    /// Where the hypothetical stopped vehicle at the end of the visible path stands, m.
+    sight_end_s_m: Option<f64>,
     /// The objects the previous plan confirmed (hysteresis of confirmation).
     confirmed: &'a [u64],
     workspace: &'a mut Workspace,
@@ -389,7 +414,21 @@ fn replan(input: ReplanInput<'_>) -> Result<PlanRecord, RunError> {
         },
         params,
         settings: &input.instance.occlusion,
+        evidence: input.evidence,
+        sight_end_s_m: input.sight_end_s_m,
     }));
+    // A crossing vehicle of unknown intention: the planner chooses pass or yield.
+    let crossing = input.intentions.and_then(|filter| {
+        let scene = ConflictScene {
+            lanes: &input.instance.crossings,
+            path: input.path,
+            ego_length_m: input.instance.vehicle.length_m,
+            lane_width_m: input.instance.lane_width_m,
+            tracker: &input.instance.tracker,
+            yield_decel_mps2: input.instance.occlusion.b_comfort_mps2,
+        };
+        nearest_conflict(filter, input.tracks, &scene)
+    });
     let request = PlanRequest {
         params: params.clone(),
         detector: input.assumed,
@@ -397,24 +436,9 @@ fn replan(input: ReplanInput<'_>) -> Result<PlanRecord, RunError> {
         pinned,
         objects,
         confirmed: input.confirmed.to_vec(),
+        crossing,
     };
-    let crossing = input.intentions.and_then(|filter| {
-        request
-            .objects
-            .iter()
-            .enumerate()
-            .filter(|(_, o)| o.kind == ObjectKind::Tracked)
-            .find_map(|(k, o)| filter.p_go(o.id).map(|p| (k, p)))
-    });
-    let (request, result) = match (crossing, &input.instance.intention) {
-        (Some((k, p_go)), Some(settings)) => {
-            plan_with_intention(request, k, p_go, settings, input.workspace)?
-        }
-        _ => {
-            let result = phantasis_planner::plan(&request, input.workspace)?;
-            (request, result)
-        }
-    };
+    let result = phantasis_planner::plan(&request, input.workspace)?;
     Ok(PlanRecord {
         t0_us: input.t_us,
         active_from_us: input.t_us + input.instance.timing.replan_us,
@@ -422,60 +446,6 @@ fn replan(input: ReplanInput<'_>) -> Result<PlanRecord, RunError> {
         objects: request.objects,
         result,
     })
-}
-
-/// One replan with a crossing vehicle of unknown intention (object `k`, probability `p_go`
-/// that it goes), by policy:
-///
-/// - A assumes it yields: its existence is set to 0, so A ignores it;
-/// - B treats it as real (B's own rule);
-/// - C applies the selection rule ([`select_alternative`]): while `H(p_go) >= h_max` it
-///   executes the combined plan of both alternatives, plan C with the object's existence
-///   replaced by `p_track · p_go` and the weights `w_A = 1 - p`, `w_B = p` (branch A
-///   "pass before", which ignores the vehicle; branch B "yield", with its gap rows on the
-///   tail and Plan-Z rows on the shared segment); below the threshold it solves the single
-///   alternatives, "pass" (the request without the vehicle) and "yield" (the vehicle
-///   confirmed, existence 1: gap rows on every free index), and executes the one the rule
-///   picks. An alternative that falls back to plan Z is infeasible.
-fn plan_with_intention(
-    mut request: PlanRequest,
-    k: usize,
-    p_go: f64,
-    settings: &phantasis_model::IntentionSettings,
-    workspace: &mut Workspace,
-) -> Result<(PlanRequest, phantasis_model::PlanResult), RunError> {
-    let plan = |r: &PlanRequest, ws: &mut Workspace| phantasis_planner::plan(r, ws);
-    match request.policy {
-        Policy::A => {
-            request.objects[k].existence = 0.0;
-        }
-        Policy::C => {
-            if binary_entropy(p_go) < settings.h_max_nats {
-                let mut pass = request.clone();
-                pass.objects.remove(k);
-                let mut yield_ = request.clone();
-                yield_.objects[k].existence = 1.0;
-                let pass_result = plan(&pass, workspace)?;
-                let yield_result = plan(&yield_, workspace)?;
-                let cost = |r: &phantasis_model::PlanResult| r.fallback.is_none().then_some(r.cost);
-                match select_alternative(
-                    p_go,
-                    settings.h_max_nats,
-                    cost(&pass_result),
-                    cost(&yield_result),
-                ) {
-                    Selection::Decided(Alternative::Pass) => return Ok((pass, pass_result)),
-                    Selection::Decided(Alternative::Yield) => return Ok((yield_, yield_result)),
-                    Selection::Undecided => {}
-                }
-            }
-            request.objects[k].existence *= p_go;
-            request.params.weighting = Weighting::Existence;
-        }
-        Policy::B | Policy::Z => {}
-    }
-    let result = plan(&request, workspace)?;
-    Ok((request, result))
 }
 
 /// The track of the suspect in one sensor record (by ground-truth origin: for logs, teaching

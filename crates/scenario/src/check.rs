@@ -279,6 +279,7 @@ fn check_vehicle(numbers: &Numbers, report: &mut Report<'_>) {
     );
     at_most(numbers, "planner.p_release", "planner.p_confirm", report);
     at_most(numbers, "planner.b_safe", "planner.b_z", report);
+    at_most(numbers, "planner.b_hypothetical", "planner.b_z", report);
     if let (Some(b), Some(a)) = (numbers.get("planner.b_z"), numbers.get("planner.a_min")) {
         if b.hi > -a.hi {
             let shown = Span {

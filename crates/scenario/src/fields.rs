@@ -486,6 +486,14 @@ pub(crate) fn for_each_number(file: &mut FileSpec, visit: &mut dyn FnMut(Number<
     w.real("planner.j_z", &mut p.j_z, pos);
     w.real("planner.reinit_tolerance", &mut p.reinit_tolerance, pos);
     w.real("planner.noise_tol", &mut p.noise_tol, non_neg);
+    w.put(
+        "planner.b_hypothetical".into(),
+        Slot::Optional(&mut p.b_hypothetical),
+        pos,
+        Kind::Real,
+        None,
+    );
+    w.real("planner.conflict_margin", &mut p.conflict_margin, non_neg);
 
     for (i, o) in file.objects.iter_mut().enumerate() {
         let at = format!("objects[{i}]");
@@ -529,6 +537,12 @@ pub(crate) fn for_each_number(file: &mut FileSpec, visit: &mut dyn FnMut(Number<
 
     let o = &mut file.occlusion;
     w.real("occlusion.b_comfort_mps2", &mut o.b_comfort_mps2, pos);
+    w.real("occlusion.release_window_s", &mut o.release_window_s, pos);
+    w.real(
+        "occlusion.release_decel_mps2",
+        &mut o.release_decel_mps2,
+        pos,
+    );
     w.real("occlusion.a_clear_mps2", &mut o.a_clear_mps2, pos);
     w.real(
         "occlusion.detect_latency_s",

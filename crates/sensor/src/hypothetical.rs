@@ -29,13 +29,20 @@
 //!    pinned segment — and must then brake (the planner falls back to plan Z), not be
 //!    released into the zone; or
 //! 2. **clears first**: `t_clear(X) < t_enter`, or
-//! 3. **released**: a track on that lane with existence `>= p_confirm` can stop before the
-//!    zone at a comfortable deceleration, `u² / (2 b_comfort) < D`, where `u` is its speed
-//!    toward the ego path and `D` the distance from its front to the ego lane (`D > 0`; a
-//!    vehicle that stands or moves away can stop when `D > 0`). Its yield intention is then
-//!    clear and it stands between the ego and the hidden part. While no such track exists
-//!    (or it cannot stop: it will go), the hypothetical object stays, and the track
-//!    constrains the ego as a crossing object through the ordinary prediction.
+//! 3. **released**: a track on that lane with existence `>= p_confirm` has shown its yield
+//!    intention and stands between the ego and the hidden part. By the paper's rule
+//!    ([`ReleaseRule::Deceleration`], the default) its yield intention "becomes clear by
+//!    reducing its speed so that it can come to full stop before colliding": it *has braked*
+//!    (a deceleration of at least `release_decel_mps2` over `release_window_s`, observed
+//!    by [`YieldEvidence`]) and it can stop before the zone at a comfortable deceleration,
+//!    `u² / (2 b_comfort) < D`, where `u` is its speed toward the ego path and `D` the
+//!    distance from its front to the ego lane (`D > 0`; a vehicle that stands or moves away
+//!    can stop when `D > 0`). A vehicle that holds its speed is never released, however
+//!    far it is; one that brakes to a stop is released from the first sensor cycle at which
+//!    its braking shows over a full window while it can stop. [`ReleaseRule::Capability`]
+//!    keeps the capability alone (the rule before the paper's, for comparison). While no
+//!    such track exists, the hypothetical object stays, and the track constrains the ego as
+//!    a crossing object through the ordinary prediction.
 //!
 //! To the planner it is an [`ObjectPrediction`] of kind [`ObjectKind::Hypothetical`], id
 //! [`HYPOTHETICAL_ID_BASE`] + lane id, existence 1, a crossing object on the ego path:
@@ -43,14 +50,37 @@
 //! along the path (`stop_o,i = 0`), present at every index (it may be in the zone whenever
 //! the ego gets there: only clearing first, above, lifts that). Policy C keeps its Plan-Z
 //! rows (a full brake before the zone stays possible), B its gap rows, A ignores it.
+//!
+//! **Along the ego's own path** (`along_path`): a hypothetical *stopped* vehicle stands at
+//! the end of the visible part of the path ([`crate::sight`]: its smallest end over the
+//! last `detect_latency_s`), id [`HYPOTHETICAL_PATH_ID`], existence 1, its rear at
+//! `mean_i = s_vis` with `std_i = 0.01 m`, speed 0, present at every index. Policy C's
+//! Plan-Z rows then limit the speed to what can stop within the visible distance: with `r`
+//! the view's reach ahead of the front bumper, `d = r - d0 - 3 · 0.01 m`, and in steady state
+//! the object `detect_latency_s` behind the view and the next plan's first pinned state `2P`
+//! steps after it,
+//!
+//! ```text
+//! v t + v² / (2 b) <= d,   v = -b t + √((b t)² + 2 b d),   t = t_react + 2P·ts + detect_latency_s
+//! ```
+//!
+//! (`b` the reserve deceleration of hypothetical objects), the closed form `v = √(2 b d)`
+//! with the reaction and the latencies included.
 
 use phantasis_model::{
-    CrossingLane, ObjectKind, ObjectPrediction, OcclusionSettings, PathFrame, PlannerParams, Track,
+    CrossingLane, ObjectKind, ObjectPrediction, OcclusionSettings, PathFrame, PlannerParams,
+    ReleaseRule, Track,
 };
+
+use crate::release::YieldEvidence;
 
 /// Hypothetical objects are numbered from this id up (plus the lane id); tracks count from
 /// 1 and never get near it.
 pub const HYPOTHETICAL_ID_BASE: u64 = 1 << 48;
+
+/// The id of the hypothetical stopped vehicle at the end of the visible path: above every
+/// lane's (`HYPOTHETICAL_ID_BASE` + a 32-bit lane id).
+pub const HYPOTHETICAL_PATH_ID: u64 = HYPOTHETICAL_ID_BASE + (1 << 32);
 
 /// Standard deviation of a hypothetical object's position, m.
 pub const HYPOTHETICAL_STD_M: f64 = 0.01;
@@ -119,6 +149,11 @@ pub struct Scene<'a> {
     pub params: &'a PlannerParams,
     /// The settings of this module.
     pub settings: &'a OcclusionSettings,
+    /// Which crossing tracks have braked (the paper's release rule).
+    pub evidence: &'a YieldEvidence,
+    /// Where the hypothetical stopped vehicle on the ego path stands (its rear, m, arc
+    /// length; [`crate::sight::SightHistory::end_s_m`]), `None` for none (`along_path` off).
+    pub sight_end_s_m: Option<f64>,
 }
 
 /// Time to cover `x` m from speed `v` accelerating at `a` up to `v_max` (m/s, m/s²), s.
@@ -175,8 +210,8 @@ pub fn lane_state(scene: &Scene<'_>, lane: &CrossingLane) -> LaneState {
     }
 }
 
-/// A confirmed track on `lane` that can stop comfortably before the ego lane (the smallest
-/// such id), by the release rule of the module docs.
+/// A confirmed track on `lane` that has shown its yield intention (the smallest such id), by
+/// the release rule of the module docs.
 fn releasing_track(scene: &Scene<'_>, lane: &CrossingLane, r_zone: f64) -> Option<u64> {
     let side = lane.from.sign();
     let b = scene.settings.b_comfort_mps2;
@@ -197,38 +232,59 @@ fn releasing_track(scene: &Scene<'_>, lane: &CrossingLane, r_zone: f64) -> Optio
             let half_d = 0.5 * t.length * sin_r.abs() + 0.5 * t.width * cos_r.abs();
             let distance = side * d_c - half_d - r_zone;
             let toward = (-side * w).max(0.0);
-            (distance > 0.0 && toward * toward / (2.0 * b) < distance).then_some(t.id)
+            let can_stop = distance > 0.0 && toward * toward / (2.0 * b) < distance;
+            let shown = match scene.settings.release {
+                ReleaseRule::Deceleration => scene.evidence.has_braked(t.id),
+                ReleaseRule::Capability => true,
+            };
+            (can_stop && shown).then_some(t.id)
         })
         .min()
 }
 
-/// The hypothetical objects of this cycle, one per lane in state
-/// [`LaneState::Hypothetical`], in lane order.
+/// A hypothetical object standing at `s_m` (m, arc length) for `n` support indices.
+fn standing(id: u64, s_m: f64, n: usize) -> ObjectPrediction {
+    ObjectPrediction {
+        id,
+        existence: 1.0,
+        mean: vec![s_m; n],
+        std: vec![HYPOTHETICAL_STD_M; n],
+        speed: vec![0.0; n],
+        present: Some(vec![true; n]),
+        kind: ObjectKind::Hypothetical,
+    }
+}
+
+/// The hypothetical objects of this cycle: one per lane in state
+/// [`LaneState::Hypothetical`], in lane order, then the stopped vehicle at the end of the
+/// visible path when there is one.
 pub fn hypothetical_objects(scene: &Scene<'_>) -> Vec<ObjectPrediction> {
     let n = scene.params.n;
-    scene
+    let lanes = scene
         .lanes
         .iter()
         .filter(|lane| matches!(lane_state(scene, lane), LaneState::Hypothetical { .. }))
-        .map(|lane| ObjectPrediction {
-            id: HYPOTHETICAL_ID_BASE + u64::from(lane.id),
-            existence: 1.0,
-            mean: vec![lane.zone_start_m(); n],
-            std: vec![HYPOTHETICAL_STD_M; n],
-            speed: vec![0.0; n],
-            present: Some(vec![true; n]),
-            kind: ObjectKind::Hypothetical,
-        })
-        .collect()
+        .map(|lane| {
+            standing(
+                HYPOTHETICAL_ID_BASE + u64::from(lane.id),
+                lane.zone_start_m(),
+                n,
+            )
+        });
+    let path = scene
+        .sight_end_s_m
+        .map(|s| standing(HYPOTHETICAL_PATH_ID, s, n));
+    lanes.chain(path).collect()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::visibility::line_of_sight;
-    use phantasis_model::{OrientedBox, SensorPose, Side};
+    use phantasis_model::time::micros_to_secs;
+    use phantasis_model::{Micros, OrientedBox, SensorPose, Side};
 
-    use crate::test_support::Straight;
+    use crate::test_support::{crossing_car as car, Straight};
 
     /// The cross street: centre line at s = 61.75 m, 3.5 m wide (zone [60, 63.5]), traffic
     /// from the left at 10 m/s. A building x in [40, 57], y in [4, 30] on the near left.
@@ -252,32 +308,25 @@ mod tests {
         }
     }
 
-    fn car(id: u64, existence: f64, y: f64, toward_mps: f64) -> Track {
-        Track {
-            id,
-            existence,
-            x: 61.75,
-            y,
-            vx: 0.0,
-            vy: -toward_mps,
-            covariance: [[0.0; 4]; 4],
-            length: 4.5,
-            width: 1.8,
-            heading: -std::f64::consts::FRAC_PI_2,
-            t_us: 0,
-            born_us: 0,
-            last_detected_us: 0,
-            detections: 5,
-            maneuver_p: None,
-            published_us: Some(0),
-            origin: phantasis_model::Origin::Real(1),
-        }
+    /// The state of the lane for an ego (front bumper = sensor) at `front` m and `speed`, by
+    /// the capability rule (the tracks' braking is the release tests' concern).
+    fn state(front: f64, speed: f64, lane: &CrossingLane, tracks: &[Track]) -> LaneState {
+        let settings = OcclusionSettings {
+            release: ReleaseRule::Capability,
+            ..OcclusionSettings::default()
+        };
+        let evidence = YieldEvidence::new(&settings).unwrap();
+        state_with(front, speed, lane, tracks, (&settings, &evidence))
     }
 
-    /// The state of the lane for an ego (front bumper = sensor) at `front` m and `speed`.
-    fn state(front: f64, speed: f64, lane: &CrossingLane, tracks: &[Track]) -> LaneState {
+    fn state_with(
+        front: f64,
+        speed: f64,
+        lane: &CrossingLane,
+        tracks: &[Track],
+        (settings, evidence): (&OcclusionSettings, &YieldEvidence),
+    ) -> LaneState {
         let params = PlannerParams::default();
-        let settings = OcclusionSettings::default();
         let occ = [building()];
         let pose = SensorPose {
             x: front,
@@ -299,7 +348,9 @@ mod tests {
                 stop_s_m: EgoOnPath::stopping_point(front, speed, &params),
             },
             params: &params,
-            settings: &settings,
+            settings,
+            evidence,
+            sight_end_s_m: None,
         };
         lane_state(&scene, lane)
     }
@@ -421,6 +472,8 @@ mod tests {
             },
             params: &params,
             settings: &settings,
+            evidence: &YieldEvidence::new(&settings).unwrap(),
+            sight_end_s_m: None,
         };
         let objects = hypothetical_objects(&scene);
         assert_eq!(objects.len(), 1);
@@ -432,5 +485,114 @@ mod tests {
         assert!((lo - 59.97).abs() < 1e-12, "{lo}");
         assert!(o.speed.iter().all(|&u| u == 0.0));
         assert!((0..params.n).all(|i| o.is_present(i)));
+        // With the end of the visible path at 72 m: a stopped vehicle there, after the lane's.
+        let scene = Scene {
+            sight_end_s_m: Some(72.0),
+            ..scene
+        };
+        let objects = hypothetical_objects(&scene);
+        assert_eq!(objects.len(), 2);
+        let p = &objects[1];
+        assert_eq!(
+            (p.id, p.kind),
+            (HYPOTHETICAL_PATH_ID, ObjectKind::Hypothetical)
+        );
+        assert!(p.mean.iter().all(|&m| m == 72.0) && p.speed.iter().all(|&u| u == 0.0));
+        assert!((0..params.n).all(|i| p.is_present(i)));
+    }
+
+    /// A car on the lane, centre `y` m out, moving toward the path at `u` m/s, as the tracker
+    /// reports it at `t_us`.
+    fn approaching(y: f64, u: f64, t_us: Micros) -> Track {
+        Track {
+            t_us,
+            ..car(7, 0.95, y, u)
+        }
+    }
+
+    #[test]
+    fn a_car_that_holds_its_speed_is_never_released_by_the_papers_rule() {
+        // 8 m/s from 60 m out, for 4 s: it could stop at 3 m/s² (8²/6 = 10.7 m) until its
+        // front is that close to the ego lane, so the capability rule releases it at once;
+        // the paper's rule, never.
+        let settings = OcclusionSettings::default();
+        assert_eq!(settings.release, ReleaseRule::Deceleration);
+        let mut evidence = YieldEvidence::new(&settings).unwrap();
+        let l = lane(13.9);
+        for cycle in 0..=40 {
+            let t_us = cycle * 100_000;
+            let y = 60.0 - 8.0 * micros_to_secs(t_us);
+            let tracks = [approaching(y, 8.0, t_us)];
+            evidence.update(t_us, &tracks, std::slice::from_ref(&l), &Straight, 1.75);
+            let s = state_with(50.0, 0.0, &l, &tracks, (&settings, &evidence));
+            assert!(
+                matches!(s, LaneState::Hypothetical { .. }),
+                "t = {t_us} µs: {s:?}"
+            );
+        }
+        assert_eq!(
+            state(50.0, 0.0, &l, &[approaching(60.0, 8.0, 0)]),
+            LaneState::Released(7)
+        );
+    }
+
+    #[test]
+    fn a_car_that_brakes_to_a_stop_is_released_when_its_braking_shows() {
+        // 10 m/s from 60 m out, braking at 3 m/s² from t = 1 s to a stop. Over the 1 s
+        // window it has lost 3 (t - 1) m/s at t <= 2 s, a deceleration of 3 (t - 1) m/s²:
+        // at least 1 m/s² from t = 4/3 s, so from the 1.4 s cycle on (at 1.3 s it is 0.9).
+        // Then at 8.8 m/s it can stop at 3 m/s² within 12.9 m, and its front is
+        // 46.24 - 2.25 - 1.75 = 42.24 m from the ego lane: released at 1.4 s, and it stays
+        // released while it stands (its centre 50 - 100/6 = 33.33 m out from 4.33 s on).
+        let settings = OcclusionSettings::default();
+        let mut evidence = YieldEvidence::new(&settings).unwrap();
+        let l = lane(13.9);
+        let course = |t: f64| {
+            if t <= 1.0 {
+                (60.0 - 10.0 * t, 10.0)
+            } else {
+                let tb = (t - 1.0).min(10.0 / 3.0);
+                (50.0 - 10.0 * tb + 1.5 * tb * tb, 10.0 - 3.0 * tb)
+            }
+        };
+        let mut first = None;
+        for cycle in 0..60 {
+            let t_us = cycle * 100_000;
+            let (y, u) = course(micros_to_secs(t_us));
+            let tracks = [approaching(y, u, t_us)];
+            evidence.update(t_us, &tracks, std::slice::from_ref(&l), &Straight, 1.75);
+            match state_with(50.0, 0.0, &l, &tracks, (&settings, &evidence)) {
+                LaneState::Released(7) => {
+                    first.get_or_insert(t_us);
+                }
+                other => assert!(first.is_none(), "released, then {other:?} at {t_us} µs"),
+            }
+        }
+        assert_eq!(first, Some(1_400_000));
+        // It speeds up again (1.5 m/s² over the window, from standstill): no longer released.
+        let tracks = [approaching(33.33, 0.0, 6_000_000)];
+        evidence.update(
+            6_000_000,
+            &tracks,
+            std::slice::from_ref(&l),
+            &Straight,
+            1.75,
+        );
+        assert_eq!(
+            state_with(50.0, 0.0, &l, &tracks, (&settings, &evidence)),
+            LaneState::Released(7)
+        );
+        let tracks = [approaching(32.58, 1.5, 7_000_000)];
+        evidence.update(
+            7_000_000,
+            &tracks,
+            std::slice::from_ref(&l),
+            &Straight,
+            1.75,
+        );
+        assert!(matches!(
+            state_with(50.0, 0.0, &l, &tracks, (&settings, &evidence)),
+            LaneState::Hypothetical { .. }
+        ));
     }
 }

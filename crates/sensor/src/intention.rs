@@ -77,6 +77,22 @@ pub fn crossing_speed(
     Some(-side * w)
 }
 
+/// The tracks on a crossing lane's approach side with their speed toward the ego path
+/// ([`crossing_speed`], the first lane that has the track), in track order.
+pub fn crossing_tracks<'a>(
+    tracks: &'a [Track],
+    lanes: &'a [CrossingLane],
+    path: &'a dyn PathFrame,
+    r_zone: f64,
+) -> impl Iterator<Item = (&'a Track, f64)> + 'a {
+    tracks.iter().filter_map(move |track| {
+        lanes
+            .iter()
+            .find_map(|lane| crossing_speed(track, lane, path, r_zone))
+            .map(|u| (track, u))
+    })
+}
+
 impl IntentionFilter {
     /// A filter with validated settings: probabilities in (0, 1), positive window, σ and
     /// yield deceleration, and `h_max_nats` in (0, ln 2].
@@ -121,13 +137,7 @@ impl IntentionFilter {
     ) {
         let s = &self.settings;
         let mut next = BTreeMap::new();
-        for track in tracks {
-            let Some(u) = lanes
-                .iter()
-                .find_map(|lane| crossing_speed(track, lane, path, r_zone))
-            else {
-                continue;
-            };
+        for (track, u) in crossing_tracks(tracks, lanes, path, r_zone) {
             let state = match self.states.get(&track.id) {
                 // A young track's velocity is its first noisy measurements: no anchor yet.
                 None if micros_to_secs(t_us - track.born_us) + 1e-9 < s.window_s => continue,
@@ -159,6 +169,11 @@ impl IntentionFilter {
         self.states = next;
     }
 
+    /// The settings it was built with.
+    pub fn settings(&self) -> &IntentionSettings {
+        &self.settings
+    }
+
     /// The probability that track `id` goes, if it is on a crossing lane.
     pub fn p_go(&self, id: u64) -> Option<f64> {
         self.states
@@ -170,29 +185,15 @@ impl IntentionFilter {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use phantasis_model::{Origin, Side};
+    use phantasis_model::Side;
 
-    use crate::test_support::Straight;
+    use crate::test_support::{crossing_car, Straight};
 
     fn track(y: f64, toward: f64) -> Track {
         Track {
-            id: 3,
-            existence: 0.95,
-            x: 61.75,
-            y,
-            vx: 0.0,
-            vy: -toward,
-            covariance: [[0.0; 4]; 4],
-            length: 4.5,
-            width: 1.8,
-            heading: -std::f64::consts::FRAC_PI_2,
-            t_us: 0,
             born_us: -500_000,
-            last_detected_us: 0,
             detections: 1,
-            maneuver_p: None,
-            published_us: Some(0),
-            origin: Origin::Real(1),
+            ..crossing_car(3, 0.95, y, toward)
         }
     }
 

@@ -59,11 +59,15 @@
 //!
 //! [`Detector::with_occluders`] adds boxes that block the line of sight
 //! ([`visibility`]: nothing behind them is reported, and tracks behind them are not
-//! penalized for a miss). For lanes that cross the ego path, [`hypothetical`] places a
-//! hypothetical vehicle where a hidden lane meets the visible field (Taş & Stiller 2018) and
-//! releases it by a documented rule, and [`intention`] estimates whether a tracked crossing
-//! vehicle goes or yields from its deceleration. Both are pure functions of the tracks and
-//! the geometry; the planner decides what they mean per policy.
+//! penalized for a miss). [`hypothetical`] places hypothetical vehicles where the sensor
+//! cannot see (Taş & Stiller 2018): where a hidden crossing lane meets the visible field,
+//! released once a car on the lane shows by braking that it yields ([`release`]), and at the
+//! end of the visible part of the ego's own path ([`sight`]). [`intention`] estimates whether
+//! a tracked crossing vehicle goes or yields from its deceleration, and [`conflict`] hands the
+//! nearest such vehicle to the planner as a crossing conflict. The stateful parts (the
+//! intention's log-odds, the observed braking, the view's recent ends) are updated once per
+//! sensor cycle; the rest are pure functions of the tracks and the geometry. The planner
+//! decides what they mean per policy.
 //!
 //! # Reproducibility
 //!
@@ -71,6 +75,7 @@
 //! documented order (see [`detector`]); the tracker and the prediction are deterministic,
 //! with association ties broken by track id and detection order.
 
+pub mod conflict;
 pub mod detector;
 pub mod error;
 pub mod existence;
@@ -81,9 +86,12 @@ pub mod kalman;
 mod motion;
 pub mod predict;
 pub mod publish;
+pub mod release;
+pub mod sight;
 pub mod tracker;
 pub mod visibility;
 
+pub use conflict::{nearest_conflict, ConflictScene};
 pub use detector::Detector;
 pub use error::SensorError;
 pub use existence::ExistenceModel;
@@ -91,12 +99,39 @@ pub use hypothetical::{hypothetical_objects, lane_state, EgoOnPath, LaneState, S
 pub use intention::IntentionFilter;
 pub use phantasis_model::{Detection, Origin, SensorPose, Track, TruthObject};
 pub use predict::predict_objects;
+pub use release::YieldEvidence;
+pub use sight::{path_sight_end, SightHistory};
 pub use tracker::Tracker;
 
 /// What the unit tests of several modules share.
 #[cfg(test)]
 mod test_support {
-    use phantasis_model::PathFrame;
+    use phantasis_model::{PathFrame, Track};
+
+    /// A car on the cross street at s = 61.75 m (traffic from the left), its centre `y` m out,
+    /// driving toward the path at `toward_mps`, 4.5 m long along its lane; born, detected five
+    /// times and published at t = 0, with a zero covariance.
+    pub fn crossing_car(id: u64, existence: f64, y: f64, toward_mps: f64) -> Track {
+        Track {
+            id,
+            existence,
+            x: 61.75,
+            y,
+            vx: 0.0,
+            vy: -toward_mps,
+            covariance: [[0.0; 4]; 4],
+            length: 4.5,
+            width: 1.8,
+            heading: -std::f64::consts::FRAC_PI_2,
+            t_us: 0,
+            born_us: 0,
+            last_detected_us: 0,
+            detections: 5,
+            maneuver_p: None,
+            published_us: Some(0),
+            origin: phantasis_model::Origin::Real(1),
+        }
+    }
 
     /// A straight path along +x: path and plane coordinates coincide.
     pub struct Straight;

@@ -87,18 +87,30 @@ pub fn predict_objects(
     out
 }
 
-/// A track in the path's coordinates at its centre.
-struct Projection {
-    s_c: f64,
-    d_c: f64,
-    u: f64,
-    w: f64,
-    var_s: f64,
-    var_u: f64,
-    var_w: f64,
-    cov_su: f64,
-    half_s: f64,
-    half_d: f64,
+/// A track in the path's coordinates at its centre (the quantities of the module docs).
+pub(crate) struct Projection {
+    /// Arc length of the centre, m.
+    pub s_c: f64,
+    /// Lateral offset of the centre, m (positive left).
+    pub d_c: f64,
+    /// Along-path speed, m/s.
+    pub u: f64,
+    /// Lateral speed, m/s.
+    pub w: f64,
+    /// Along-path position variance, m².
+    pub var_s: f64,
+    /// Lateral position variance `nᵀ P_xy n`, m².
+    pub var_d: f64,
+    /// Along-path speed variance, (m/s)².
+    pub var_u: f64,
+    /// Lateral speed variance, (m/s)².
+    pub var_w: f64,
+    /// Along-path position-speed covariance, m²/s.
+    pub cov_su: f64,
+    /// Half extent of the box along the path, m.
+    pub half_s: f64,
+    /// Half extent of the box across the path, m.
+    pub half_d: f64,
 }
 
 /// `aᵀ M a` for `a = (a0, a1)` and `M = [m00 m01; m10 m11]`.
@@ -107,7 +119,8 @@ fn quadratic(a: (f64, f64), m00: f64, m01: f64, m10: f64, m11: f64) -> f64 {
 }
 
 impl Projection {
-    fn of(track: &Track, path: &dyn PathFrame) -> Projection {
+    /// The projection of a track onto the path at its centre.
+    pub(crate) fn of(track: &Track, path: &dyn PathFrame) -> Projection {
         let (s_c, d_c) = path.to_path(track.x, track.y);
         let theta = path.heading_at(s_c);
         let (sin_t, cos_t) = theta.sin_cos();
@@ -120,6 +133,7 @@ impl Projection {
             u: cos_t * track.vx + sin_t * track.vy,
             w: -sin_t * track.vx + cos_t * track.vy,
             var_s: quadratic(t, c[0][0], c[0][1], c[1][0], c[1][1]),
+            var_d: quadratic(n, c[0][0], c[0][1], c[1][0], c[1][1]),
             var_u: quadratic(t, c[2][2], c[2][3], c[3][2], c[3][3]),
             var_w: quadratic(n, c[2][2], c[2][3], c[3][2], c[3][3]),
             cov_su: quadratic(t, c[0][2], c[0][3], c[1][2], c[1][3]),
@@ -130,6 +144,11 @@ impl Projection {
 
     fn std_s(&self) -> f64 {
         self.var_s.max(0.0).sqrt()
+    }
+
+    /// Whether the lateral speed is significant: `|w| > z · σ_w` (the `"significant"` rule).
+    pub(crate) fn drifting(&self, z: f64) -> bool {
+        self.w.abs() > z * self.var_w.max(0.0).sqrt()
     }
 
     fn face_0(&self) -> f64 {
@@ -173,7 +192,7 @@ fn significant(g: &Projection, times: &[f64], settings: &TrackerSettings) -> Opt
     }
     let z = settings.motion_z;
     let moving = g.u.abs() > z * g.var_u.max(0.0).sqrt();
-    let drifting = g.w.abs() > z * g.var_w.max(0.0).sqrt();
+    let drifting = g.drifting(z);
     let (face_0, std_s) = (g.face_0(), g.std_s());
     let var_u = g.var_u.max(settings.speed_std_mps * settings.speed_std_mps);
     let n = times.len();

@@ -37,5 +37,6 @@ pub fn scene(policy: Policy, k: usize) -> PlanRequest {
         pinned,
         objects: vec![lead, suspect],
         confirmed: Vec::new(),
+        crossing: None,
     }
 }

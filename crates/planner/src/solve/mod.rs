@@ -11,8 +11,11 @@
 //!    loop), with the fast settings and a solver from `cache`, then once with clarabel's
 //!    defaults;
 //! 6. `risk_loop`: the sequential convex loop when the risk term is on;
-//! 7. `pipeline`: the order of the above, the solution check, the fallback to plan Z and
-//!    the result.
+//! 7. `single`: the order of the above for one policy's setup, the solution check, the
+//!    fallback to plan Z and the result;
+//! 8. `alternatives`: plan C at a crossing conflict, the selection rule over the plans of
+//!    its maneuvers (`crate::maneuver`), each one `single` solve;
+//! 9. `pipeline`: the entry, validation and the result's common fields.
 //!
 //! A [`Workspace`] (`workspace`) holds every stage's buffers, the solver cache and the
 //! [`SolverOptions`]; the stages borrow only what they use from it. Each call leaves its
@@ -20,8 +23,10 @@
 //! stage did, counted as the stages run. The modules import only downward: `stats`,
 //! `options` and `problem` at the bottom; `screening`, `reference` and `cache` on the
 //! problem; `interior` on those; `risk_loop` on `interior`; `workspace` holds them all;
-//! `pipeline` runs them.
+//! `single` runs them for one setup, `alternatives` runs `single` per maneuver, and
+//! `pipeline` calls either.
 
+mod alternatives;
 mod cache;
 mod interior;
 mod options;
@@ -30,6 +35,7 @@ mod problem;
 mod reference;
 mod risk_loop;
 mod screening;
+mod single;
 mod stats;
 mod workspace;
 

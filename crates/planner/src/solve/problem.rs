@@ -7,7 +7,7 @@
 //! screening selected (`selected`) and every cone, in emission order.
 
 use clarabel::algebra::CscMatrix;
-use phantasis_model::PlanRequest;
+use phantasis_model::{Maneuver, PlanRequest};
 
 use crate::constraints::Constraints;
 use crate::cost::{self, Pattern, Residual};
@@ -61,8 +61,9 @@ pub(super) struct Problem {
 }
 
 impl Problem {
-    /// Fills the residuals, rows, cones and risk terms of a setup; `reserve` is the reserve
-    /// deceleration of each considered object (m/s², [`crate::policies::reserve`]).
+    /// Fills the residuals, rows (the crossing conflict's pass and yield rows included),
+    /// cones and risk terms of a setup; `reserve` is the reserve deceleration of each
+    /// considered object (m/s², [`crate::policies::reserve`]).
     pub fn build(
         &mut self,
         request: &PlanRequest,
@@ -85,6 +86,20 @@ impl Problem {
             for &(k, from) in &spec.real {
                 s.cons
                     .gap(layout, frame, branch, params, &request.objects[k], from);
+            }
+        }
+        if let Some(c) = &setup.conflict {
+            for (branch, spec) in setup.branches.iter().enumerate() {
+                match (spec.maneuver, c.pass, c.yield_rows) {
+                    (Some(Maneuver::Pass), Some(pass), _) => {
+                        s.cons.pass(layout, frame, branch, pass, c.vehicle);
+                    }
+                    (Some(Maneuver::Yield), _, Some(rows)) => {
+                        s.cons
+                            .yield_rows(layout, frame, branch, params, rows, c.vehicle);
+                    }
+                    _ => {}
+                }
             }
         }
         for (&k, &b) in setup.considered.iter().zip(reserve) {

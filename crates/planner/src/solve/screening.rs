@@ -21,7 +21,7 @@ fn screen_margin(kind: Kind) -> f64 {
     match kind {
         Kind::SpeedMax | Kind::SpeedMin => 1.0,
         Kind::AccelMax | Kind::AccelMin => 1.0,
-        Kind::Gap(_) => 1.0,
+        Kind::Gap(_) | Kind::Yield(_) | Kind::Pass(_) => 1.0,
         Kind::PlanZ(_) | Kind::Trust => 0.5,
     }
 }

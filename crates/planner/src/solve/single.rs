@@ -1,0 +1,233 @@
+//! One setup, solved: the policy's problem built, the exact feasibility checks (the full
+//! brake, and the fastest motion for pass rows), the relaxation within `noise_tol`, the
+//! certified active-set solve, clarabel, the risk loop, the solution check, and the result
+//! (or plan Z with its reason).
+
+use phantasis_model::{Maneuver, PlanRequest, PlanResult, Policy};
+
+use crate::active::Objective;
+use crate::conflict::Intention;
+use crate::cost::branch_cost;
+use crate::grid::{derivatives, Frame, Layout};
+use crate::policies::{self, plan_z, Setup};
+use crate::risk;
+
+use super::interior::Interior;
+use super::risk_loop::risk_loop;
+use super::stats::{SolvePath, SolveStats};
+use super::workspace::Workspace;
+
+/// Plan Z as a result: `fallback` says why (`None` when plan Z was requested).
+pub(super) fn plan_z_result(
+    request: &PlanRequest,
+    fallback: Option<String>,
+    iterations: u32,
+) -> PlanResult {
+    let branch = plan_z(&request.pinned, &request.params);
+    let origin = request.pinned[request.params.pin];
+    let relative: Vec<f64> = branch.s.iter().map(|s| s - origin).collect();
+    PlanResult {
+        policy: Policy::Z,
+        status: fallback.clone().unwrap_or_else(|| "solved".into()),
+        fallback,
+        iterations,
+        weights: None,
+        confirmed: Vec::new(),
+        relaxed_m: 0.0,
+        maneuver: None,
+        cost: branch_cost(&relative, &request.params),
+        branches: vec![branch],
+        solve_time_us: 0,
+    }
+}
+
+/// The certified active-set solve into the problem's `x` (see [`crate::active`]); false
+/// when it found no certificate or does not apply (switched off, the reference not exact,
+/// the risk term on).
+fn certify(ws: &mut Workspace, exact_reference: bool, stats: &mut SolveStats) -> bool {
+    if !ws.options.active_set || !exact_reference || !ws.problem.risk.is_empty() {
+        return false;
+    }
+    let s = &mut ws.problem;
+    let (Some((_, ldl)), Some(pattern)) = (ws.reference.ldl.as_mut(), s.pattern.as_ref()) else {
+        return false;
+    };
+    let objective = Objective {
+        colptr: &pattern.colptr,
+        rowval: &pattern.rowval,
+        values: &s.p_nz,
+        q: &s.q,
+        x0: &ws.reference.point,
+    };
+    let Some(steps) = ws.active.solve(ldl, &objective, &s.cons, &mut s.x) else {
+        return false;
+    };
+    stats.active_set_steps = u32::try_from(steps).unwrap_or(u32::MAX);
+    stats.active_cones = u32::try_from(ws.active.active_cones()).unwrap_or(u32::MAX);
+    true
+}
+
+/// One replan of a validated request by its policy, its statistics counted in `stats`;
+/// `maneuver` and `intention` are plan C's at a crossing conflict ([`policies::setup`]).
+pub(super) fn plan_policy(
+    request: &PlanRequest,
+    (maneuver, intention): (Maneuver, Intention),
+    ws: &mut Workspace,
+    stats: &mut SolveStats,
+) -> PlanResult {
+    let params = &request.params;
+    let Some(mut setup) = policies::setup(request, maneuver, intention) else {
+        return plan_z_result(request, None, 0);
+    };
+    let reserve = match policies::reserve(request, &setup.considered) {
+        Ok(reserve) => reserve,
+        Err(reason) => return plan_z_result(request, Some(reason), 0),
+    };
+    stats.reserve_graded = reserve.graded;
+    let reserve = reserve.decel;
+    let layout = Layout {
+        n: params.n,
+        pin: params.pin,
+        branches: setup.branches.len(),
+    };
+    let frame = Frame::new(&request.pinned, params.ts);
+    ws.problem.build(request, &setup, &reserve, layout, &frame);
+    let names: Vec<&str> = setup.branches.iter().map(|b| b.name).collect();
+    let mut brake = frame.full_brake(layout, params.a_min, setup.tail_decel);
+    let mut infeasible = ws.problem.cons.infeasibility(&brake, &names);
+    if infeasible.is_some() && setup.tail_decel < -params.a_min {
+        // No plan keeps the tails within b_comfort: they may brake fully.
+        setup.tail_decel = -params.a_min;
+        ws.problem.build(request, &setup, &reserve, layout, &frame);
+        brake = frame.full_brake(layout, params.a_min, setup.tail_decel);
+        infeasible = ws.problem.cons.infeasibility(&brake, &names);
+    }
+    stats.tails_comfortable = setup.tail_decel < -params.a_min;
+    let mut relaxed = 0.0;
+    if let Some(reason) = infeasible {
+        let relaxation = if params.noise_tol > 0.0 {
+            ws.problem.cons.relax(&brake, params.noise_tol, &names)
+        } else {
+            Err(reason)
+        };
+        match relaxation {
+            Ok(shift) => relaxed = shift,
+            Err(reason) if ws.options.full_brake_check => {
+                return plan_z_result(request, Some(reason), 0)
+            }
+            Err(_) => {}
+        }
+    }
+    if ws.options.full_brake_check && ws.problem.cons.has_pass_rows() {
+        // A pass row grows with less motion: its certificate is the fastest motion.
+        let fastest = frame.fastest(layout, params.a_max, params.v_max);
+        if let Some(reason) = ws.problem.cons.unreachable(&fastest, &names) {
+            return plan_z_result(request, Some(reason), 0);
+        }
+    }
+    stats.rows = ws.problem.cons.rows.len();
+    stats.cones = ws.problem.cons.cones.len();
+    if relaxed > 0.0 && frame.holds(layout, &brake) {
+        // Standing still, the relaxed rows admit only the hold: it is the plan, unless it
+        // misses a pass row.
+        if let Some(reason) = ws.problem.cons.violation(&brake, &names) {
+            return plan_z_result(request, Some(format!("infeasible: the hold {reason}")), 0);
+        }
+        stats.path = SolvePath::Hold;
+        let risk = risk::value(&ws.problem.risk, &brake);
+        return plan_result(
+            request,
+            &setup,
+            (layout, &frame),
+            &brake,
+            risk,
+            (0, relaxed),
+        );
+    }
+    ws.problem.assemble_objective(None);
+    let exact = setup.branches.iter().all(|b| b.weight > 0.0);
+    let exact = ws.reference.solve(&ws.problem, layout, exact) && exact;
+    let certified = certify(ws, exact, stats);
+    let mut ip = Interior {
+        problem: &mut ws.problem,
+        cache: &mut ws.cache,
+        options: &ws.options,
+        stats,
+    };
+    let (path, mut iterations) = if certified {
+        (SolvePath::Certificate, 0)
+    } else {
+        match ip.solve_with_retry(layout, &ws.reference.point) {
+            Ok((it, path)) => (path, it),
+            Err((reason, it)) => return plan_z_result(request, Some(reason), it),
+        }
+    };
+    if !ip.problem.risk.is_empty() {
+        iterations += risk_loop(&mut ip, request, layout);
+    }
+    if let Some(reason) = ws.problem.cons.violation(&ws.problem.x, &names) {
+        return plan_z_result(request, Some(reason), iterations);
+    }
+    stats.path = path;
+    let x = &ws.problem.x;
+    let risk = risk::value(&ws.problem.risk, x);
+    plan_result(
+        request,
+        &setup,
+        (layout, &frame),
+        x,
+        risk,
+        (iterations, relaxed),
+    )
+}
+
+/// The plan of `setup` at the point `x` (the variables of `layout` relative to `frame`):
+/// its branches and its normalized total cost (`risk`, the risk term's value at `x`,
+/// included), with its interior-point iterations and relaxation (m).
+fn plan_result(
+    request: &PlanRequest,
+    setup: &Setup,
+    (layout, frame): (Layout, &Frame),
+    x: &[f64],
+    risk: f64,
+    (iterations, relaxed_m): (u32, f64),
+) -> PlanResult {
+    let params = &request.params;
+    let mut total = risk;
+    let branches = setup
+        .branches
+        .iter()
+        .enumerate()
+        .map(|(b, spec)| {
+            let d = frame.sequence(layout, b, x);
+            total += spec.weight * branch_cost(&d, params);
+            let (v, a, j) = derivatives(&d, params.ts);
+            phantasis_model::Branch {
+                name: spec.name.into(),
+                weight: spec.weight,
+                s: d.iter().map(|d| frame.origin + d).collect(),
+                v,
+                a,
+                j,
+            }
+        })
+        .collect();
+    let maneuver = match setup.branches.as_slice() {
+        _ if setup.conflict.is_none() => None,
+        [only] => only.maneuver,
+        _ => Some(Maneuver::Undecided),
+    };
+    PlanResult {
+        policy: request.policy,
+        fallback: None,
+        status: "solved".into(),
+        iterations,
+        weights: setup.weights,
+        confirmed: Vec::new(),
+        relaxed_m,
+        maneuver,
+        cost: total,
+        branches,
+        solve_time_us: 0,
+    }
+}
