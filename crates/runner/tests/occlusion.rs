@@ -41,3 +41,36 @@ fn scenarios_without_crossings_report_no_time_to_cross() {
     let s = common::scenario("phantom_ahead");
     assert_eq!(common::closed_loop(&s, Policy::C, 1).time_to_cross, None);
 }
+
+#[test]
+fn on_the_blind_curve_c_stops_within_sight_and_loses_less_time_than_b() {
+    let s = common::scenario("blind_curve");
+    let (mut real, mut phantom) = (0, 0);
+    for seed in 0..16 {
+        let instance = draw_instance(&s, seed);
+        let a = common::closed_loop(&s, Policy::A, seed);
+        let b = common::closed_loop(&s, Policy::B, seed);
+        let c = common::closed_loop(&s, Policy::C, seed);
+        assert!(!c.collision && !b.collision, "seed {seed}");
+        if instance.suspect.real {
+            real += 1;
+        } else {
+            // Nothing stands beyond the bend: A drives through at its desired speed, C slows
+            // down to what it can stop within its sight, B crawls toward the end of its view.
+            phantom += 1;
+            assert!(
+                a.time_lost.abs() < 0.05,
+                "seed {seed}: A lost {}",
+                a.time_lost
+            );
+            assert!(
+                a.time_lost < c.time_lost && c.time_lost < b.time_lost,
+                "seed {seed}: A {} C {} B {}",
+                a.time_lost,
+                c.time_lost,
+                b.time_lost
+            );
+        }
+    }
+    assert!(real >= 4 && phantom >= 4, "{real} real, {phantom} phantom");
+}

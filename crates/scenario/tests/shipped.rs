@@ -7,7 +7,7 @@ use phantasis_scenario::{Distribution, Scenario};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-const NAMES: [&str; 7] = [
+const NAMES: [&str; 8] = [
     "phantom_ahead",
     "cut_in",
     "crosswalk",
@@ -15,13 +15,18 @@ const NAMES: [&str; 7] = [
     "free_road",
     "occluded_intersection",
     "unprotected_crossing",
+    "blind_curve",
 ];
 
-/// The scenarios about crossing traffic rather than phantoms (occlusion, intentions): the
-/// ego may wait at the intersection (a longer episode), and a car that comes into view is
-/// confirmed within two cycles (tp 0.9, fp 0.2, prior 0.5), so that the release rule and
-/// the intention estimate can act on it.
-const OCCLUSION: [&str; 2] = ["occluded_intersection", "unprotected_crossing"];
+/// The scenarios about limited visibility and intentions rather than phantoms: the ego may
+/// wait (a longer episode), and a car that comes into view is confirmed within two cycles
+/// (tp 0.9, fp 0.2, prior 0.5), so that the release rule, the intention estimate and the
+/// stop within sight can act on it.
+const OCCLUSION: [&str; 3] = [
+    "occluded_intersection",
+    "unprotected_crossing",
+    "blind_curve",
+];
 
 fn dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios")
@@ -231,6 +236,29 @@ fn the_situations_of_world_md() {
     let o = &i.occluders[0];
     assert!(o.s_m + o.length_m / 2.0 < lane.s_m - lane.width_m / 2.0);
     assert!(o.d_m - o.width_m / 2.0 < car.d_m && car.d_m < o.d_m + o.width_m / 2.0);
+
+    // The bend behind the building: the stopped car stands beyond the part of the path the
+    // building hides, on the path, and only a hypothetical object at the end of the visible
+    // path (no crossing lane) stands for it.
+    let s = load("blind_curve");
+    let i = s.nominal();
+    assert!(i.crossings.is_empty() && i.occlusion.along_path);
+    let car = i.objects.last().unwrap();
+    assert_eq!(
+        (car.d_m, car.speed.clone()),
+        (0.0, phantasis_model::SpeedProfile::Stopped)
+    );
+    let o = &i.occluders[0];
+    let (lo, hi) = support(&s, "suspect.s_m");
+    assert!(
+        o.d_m - o.width_m / 2.0 > 1.75,
+        "the building is beside the lane"
+    );
+    assert!(
+        lo > o.s_m && hi < o.s_m + 30.0,
+        "the car is beyond the building"
+    );
+    assert!(matches!(i.path, phantasis_model::PathSpec::Polyline { .. }));
 
     let s = load("free_road");
     assert_eq!(s.p_real(), 0.0);
