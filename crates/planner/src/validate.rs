@@ -258,7 +258,10 @@ fn check_crossing(c: &CrossingConflict, objects: &[ObjectPrediction]) -> Result<
 /// Rejected: NaN or infinite numbers, a non-positive std, probabilities outside [0, 1],
 /// `pin < 1`, `n < 2·pin + 4`, `pinned` without exactly `pin + 1` entries or going
 /// backwards, per-index object arrays without exactly `n` entries, repeated object ids,
-/// inconsistent detector rates, a crossing conflict outside [`check_crossing`]'s domains.
+/// inconsistent detector rates, and a crossing conflict with a non-finite number, a zone
+/// that does not end after it starts, a length or `yield_decel` that is not positive, a
+/// negative std, `p_go` outside [0, 1], `h_max_nats` outside (0, ln 2] or a hypothetical
+/// object as its vehicle.
 /// (Unknown JSON fields are rejected by serde when parsing.)
 pub fn validate(request: &PlanRequest) -> Result<(), PlanError> {
     let p = &request.params;

@@ -24,7 +24,8 @@ use super::workspace::Workspace;
 /// the fastest motion missing a pass row (the problem is then infeasible); a solve that does
 /// not end `Solved` with the fast settings nor once more with clarabel's defaults; a
 /// solution that violates a row by more than 1e-6 (relative). At a crossing conflict plan C
-/// solves the maneuvers the selection rule asks for ([`crate::maneuver`]) and returns the
+/// solves the maneuvers the selection rule asks for ([`postpones`](crate::postpones),
+/// [`decide`](crate::decide)) and returns the
 /// chosen one, with `maneuver` saying which; plan Z when none is feasible. A requested plan
 /// Z is the brake profile with `fallback: None`, status "solved" and 0 iterations.
 /// `solve_time_us` is the wall-clock time of the whole call, the only non-deterministic
