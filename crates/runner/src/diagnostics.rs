@@ -400,6 +400,7 @@ mod tests {
             weights: None,
             confirmed: Vec::new(),
             relaxed_m: 0.0,
+            maneuver: None,
             cost: 0.0,
             branches: vec![Branch {
                 name: "Z".into(),
@@ -460,6 +461,7 @@ mod tests {
             pinned,
             objects: vec![wall(at)],
             confirmed: Vec::new(),
+            crossing: None,
         };
         let mut ws = phantasis_planner::Workspace::new();
         let fast = phantasis_planner::plan(&request(vec![0.0, 1.0, 2.0], 7.0), &mut ws)
