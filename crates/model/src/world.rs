@@ -61,6 +61,9 @@ pub struct ControllerParams {
     pub lookahead_min_m: f64,
     /// Look-ahead time; the look-ahead distance is `max(min, v · time)`, s.
     pub lookahead_time_s: f64,
+    /// Whether a plan Z is followed as a full brake (its own deceleration or harder, the
+    /// feedback never softening it; `phantasis_sim::controller`), or tracked like any plan.
+    pub full_brake: bool,
 }
 
 impl Default for ControllerParams {
@@ -70,6 +73,7 @@ impl Default for ControllerParams {
             k_position: 0.8,
             lookahead_min_m: 5.0,
             lookahead_time_s: 0.8,
+            full_brake: true,
         }
     }
 }

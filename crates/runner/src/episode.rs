@@ -31,7 +31,7 @@ use phantasis_sensor::{
 };
 use phantasis_sim::{
     boxes_overlap, ego_box, front_bumper, front_s, object_plane_state, phantom_plane_state,
-    ConstantSpeedReference, Controller, LongitudinalReference, PlanReference, ReferencePath,
+    ConstantSpeedReference, Controller, PlanReference, ReferencePath,
 };
 
 use crate::error::RunError;
@@ -47,10 +47,13 @@ pub enum Driver {
     Planner(Policy),
 }
 
-/// The reference the controller tracks, and from when.
+/// The reference the controller follows, and from when.
 struct Active {
     from_us: Micros,
     reference: PlanReference,
+    /// A plan Z's full deceleration (m/s²): the reference is followed as an emergency brake
+    /// (`phantasis_sim::controller`'s full brake); `None`: tracked.
+    full_brake_mps2: Option<f64>,
 }
 
 /// Runs one episode of `instance` with `driver`; the sensor's draws come from `seed`.
@@ -174,11 +177,15 @@ pub fn episode(
                 active = Some(Active {
                     from_us: 0,
                     reference: PlanReference::new(t_s, params.ts, pins)?,
+                    full_brake_mps2: None,
                 });
             }
             pending.push(Active {
                 from_us: record.active_from_us,
                 reference: PlanReference::new(t_s, params.ts, s.clone())?,
+                full_brake_mps2: (instance.controller.full_brake
+                    && record.result.policy == Policy::Z)
+                    .then_some(params.b_z),
             });
             last_plan = Some(s);
             plans.push(record);
@@ -198,11 +205,15 @@ pub fn episode(
             break;
         }
 
-        let reference: &dyn LongitudinalReference = match &active {
-            Some(a) => &a.reference,
-            None => &free_reference,
+        let control = match &active {
+            Some(Active {
+                reference,
+                full_brake_mps2: Some(b),
+                ..
+            }) => controller.brake_command(&ego, &path, reference, t_s, *b)?,
+            Some(a) => controller.command(&ego, &path, &a.reference, t_s)?,
+            None => controller.command(&ego, &path, &free_reference, t_s)?,
         };
-        let control = controller.command(&ego, &path, reference, t_s)?;
         if let Some(last) = frames.last_mut() {
             last.accel_cmd_mps2 = control.accel_cmd_mps2;
         }

@@ -1,6 +1,7 @@
 //! Plan Z in the closed loop brakes at the vehicle's full braking capability: a stopped car
 //! first reported inside the stopping distance is met with `b_z`, not with the reserve's
-//! `b_safe`.
+//! `b_safe`, and the controller follows plan Z as a full brake (its feedback does not soften
+//! it).
 
 use phantasis_runner::model::Policy;
 use phantasis_runner::scenario::Scenario;
@@ -11,7 +12,7 @@ use phantasis_runner::{draw_instance, episode, metrics, planner::Workspace, Driv
 /// its pins 2.8 m further) has at most 21.3 m minus 3 std to the car: a full brake from its
 /// pins needs 0.3·13.9 + 13.9²/16 = 16.2 m plus d0 = 2 m and the noise tolerance 0.5 m, so
 /// the plan is plan Z; 13.9²/(2·6) = 16.1 m at b_safe would not stop in time.
-fn scenario(b_z: f64) -> Scenario {
+fn scenario(b_z: f64, full_brake: bool) -> Scenario {
     let text = format!(
         r#"
 name = "close_stopped_car"
@@ -28,6 +29,8 @@ desired_speed_mps = 13.9
 cycle_s = 0.1
 tp = 1.0
 fp = 0.5
+[controller]
+full_brake = {full_brake}
 [planner]
 b_z = {b_z}
 [suspect]
@@ -48,8 +51,8 @@ appear_s = 0.0
 
 /// The episode's largest deceleration (m/s²), whether a plan fell back to plan Z, and
 /// whether the ego hit the car.
-fn run(b_z: f64) -> (f64, bool, bool) {
-    let s = scenario(b_z);
+fn run(b_z: f64, full_brake: bool) -> (f64, bool, bool) {
+    let s = scenario(b_z, full_brake);
     let instance = draw_instance(&s, 1);
     let record = episode(
         &instance,
@@ -66,14 +69,19 @@ fn run(b_z: f64) -> (f64, bool, bool) {
 #[test]
 fn plan_z_brakes_at_the_full_brake() {
     // b_z = 8 m/s² (the default, the plans' a_min): the vehicle reaches it (its own limit is
-    // 9 m/s²; the controller's feedback adds a little).
-    let (decel, fell_back, hit) = run(8.0);
+    // 9 m/s²; the controller's feedback may only add braking).
+    let (decel, fell_back, hit) = run(8.0, true);
     assert!(fell_back, "the car is inside the stopping distance");
-    assert!((7.8..=9.0).contains(&decel), "{decel} m/s²");
+    assert!((8.0 - 1e-3..=9.0).contains(&decel), "{decel} m/s²");
     assert!(!hit, "the full brake stops in time");
+    // Here the ego is ahead of plan Z's pinned start, so tracking it brakes as hard: the
+    // full brake only removes the feedback's softening (the controller's unit tests).
+    let (tracked, fell_back, _) = run(8.0, false);
+    assert!(fell_back);
+    assert_eq!(tracked, decel);
     // With b_z = b_safe = 6 m/s², plan Z brakes at the reserve's deceleration only, and the
     // same car is hit.
-    let (soft, fell_back, hit) = run(6.0);
+    let (soft, fell_back, hit) = run(6.0, true);
     assert!(fell_back);
     assert!(soft < 7.0, "{soft} m/s²");
     assert!(hit, "6 m/s² does not stop in time");

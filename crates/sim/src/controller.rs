@@ -18,6 +18,19 @@
 //! a 3 m/s² step through a 0.2 s lag) before feedback. (`p = τ` would be exact for a ramp of
 //! the acceleration but leaves `A τ / e` = 0.22 m/s at a step.)
 //!
+//! **Full brake.** A reference that is an emergency brake (the planner's plan Z: a
+//! jerk-limited ramp to its full deceleration, then standstill) is followed so that the
+//! feedback can only add braking, never take it away:
+//!
+//! ```text
+//! a_cmd = min(a_ref(t + p), a_cmd of tracking),   and -b once the reference stands while v > 0
+//! ```
+//!
+//! with `b` the full brake's deceleration. Tracking alone would brake less than the plan
+//! whenever the ego is slower or further back than the plan's pinned start (the plan starts
+//! from the predicted pins, the ego lags them by the actuator's lag), so an emergency brake
+//! would reach only part of its deceleration; an emergency brake stops as soon as it can.
+//!
 //! **Lateral.** Pure pursuit from the rear axle: with the rear axle projected to `s_r` and
 //! the look-ahead `L = max(lookahead_min, v · lookahead_time)`, the goal is the path point at
 //! `s_r + L`. With `α` the goal's bearing in the vehicle frame and `l_d` its distance,
@@ -239,6 +252,32 @@ impl Controller {
         })
     }
 
+    /// The commands for following `reference` as a full brake at `decel_mps2` (module
+    /// docs: the reference's acceleration or harder; `-decel_mps2` once the reference stands
+    /// while the ego moves). Errs as [`Controller::command`] does, and for a deceleration
+    /// that is not positive.
+    pub fn brake_command<R: LongitudinalReference + ?Sized>(
+        &self,
+        state: &EgoState,
+        path: &ReferencePath,
+        reference: &R,
+        t_s: f64,
+        decel_mps2: f64,
+    ) -> Result<Control, SimError> {
+        positive("control.brake_decel_mps2", decel_mps2)?;
+        let mut control = self.command(state, path, reference, t_s)?;
+        let now = reference.sample(t_s);
+        let feed_forward = reference
+            .sample(t_s + PREVIEW_LAG_FRACTION * self.vehicle.accel_lag_s)
+            .a_mps2;
+        control.accel_cmd_mps2 = if now.v_mps <= 0.0 && state.v > 0.0 {
+            -decel_mps2
+        } else {
+            control.accel_cmd_mps2.min(feed_forward)
+        };
+        Ok(control)
+    }
+
     /// `a_cmd = a_ref(t + x·τ) + k_speed (v_ref - v) + k_position (s_ref - s)`, m/s².
     fn accel_command<R: LongitudinalReference + ?Sized>(
         &self,
@@ -319,6 +358,62 @@ mod tests {
         }
         assert!((lowest + highest).abs() < 1e-4, "{lowest} {highest}");
         assert!((highest - (1.0 - x)).abs() < 1e-4);
+    }
+
+    /// A full brake: a reference ramping from 10 m/s at -8 m/s² (already at its full
+    /// deceleration). An ego 1 m behind and 0.5 m/s slower than the plan gets the plan's -8
+    /// where tracking alone asks for less; an ego ahead and faster gets tracking's harder
+    /// command; once the reference stands, a moving ego gets -8 and a standing one tracking.
+    #[test]
+    fn a_full_brake_is_never_softened_by_the_feedback() {
+        let vehicle = VehicleParams::default();
+        let gains = ControllerParams::default();
+        let ctl = Controller::new(gains.clone(), vehicle.clone()).unwrap();
+        let path =
+            ReferencePath::new(&phantasis_model::PathSpec::Straight { length_m: 500.0 }).unwrap();
+        let s: Vec<f64> = (0..30)
+            .map(|i| {
+                let t = (0.1 * i as f64).min(1.25);
+                10.0 * t - 4.0 * t * t
+            })
+            .collect();
+        let reference = PlanReference::new(0.0, 0.1, s).unwrap();
+        let bumper = vehicle.rear_axle_to_front_m;
+        let at = |front_s: f64, v: f64| EgoState {
+            x: front_s - bumper,
+            v,
+            ..EgoState::default()
+        };
+        // t = 0.3 s: the reference is at 2.64 m, 7.6 m/s, -8 m/s².
+        let behind = at(2.64 - 1.0, 7.1);
+        let tracking = ctl.command(&behind, &path, &reference, 0.3).unwrap();
+        let expected = -8.0 + gains.k_speed * 0.5 + gains.k_position * 1.0;
+        assert!((tracking.accel_cmd_mps2 - expected).abs() < 1e-6);
+        let brake = ctl
+            .brake_command(&behind, &path, &reference, 0.3, 8.0)
+            .unwrap();
+        assert!((brake.accel_cmd_mps2 + 8.0).abs() < 1e-9, "{brake:?}");
+        let ahead = at(2.64 + 1.0, 8.1);
+        let tracking = ctl.command(&ahead, &path, &reference, 0.3).unwrap();
+        let brake = ctl
+            .brake_command(&ahead, &path, &reference, 0.3, 8.0)
+            .unwrap();
+        assert!(tracking.accel_cmd_mps2 < -8.0);
+        assert_eq!(brake.accel_cmd_mps2, tracking.accel_cmd_mps2);
+        // t = 2 s: the reference stands at 6.25 m.
+        let moving = ctl
+            .brake_command(&at(5.0, 1.0), &path, &reference, 2.0, 8.0)
+            .unwrap();
+        assert_eq!(moving.accel_cmd_mps2, -8.0);
+        let standing = at(5.0, 0.0);
+        let hold = ctl
+            .brake_command(&standing, &path, &reference, 2.0, 8.0)
+            .unwrap();
+        let tracked = ctl.command(&standing, &path, &reference, 2.0).unwrap();
+        assert_eq!(hold.accel_cmd_mps2, tracked.accel_cmd_mps2.min(0.0));
+        assert!(ctl
+            .brake_command(&standing, &path, &reference, 2.0, 0.0)
+            .is_err());
     }
 
     #[test]
