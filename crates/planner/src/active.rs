@@ -1,5 +1,5 @@
 //! The certified active-set solve: the optimum of the problem without an interior-point
-//! method, with a Karush-Kuhn-Tucker certificate, or `None`.
+//! method, with a Karush-Kuhn-Tucker certificate, or the reason why there is none.
 //!
 //! With the risk term off the problem is `min ½ xᵀPx + qᵀx` s.t. `a_rᵀx <= b_r` for every
 //! linear row r and the Plan-Z cones `t_c(x) >= ‖(u_c(x), w_c(x))‖`, with P positive definite
@@ -19,31 +19,39 @@
 //! H = P + Σ_c 2 μ_c ∇u_c ∇u_cᵀ,   q̃ = q - Σ_c 2 μ_c (∇u_cᵀx̄) ∇u_c
 //! ```
 //!
-//! with `H⁻¹` from P's factorization and the Woodbury identity, the multipliers from the
-//! Schur complement `S = E H⁻¹ Eᵀ` of the k equality rows E; with only rows it is one exact
-//! solve. The outer loop drops the member with the most negative multiplier, else adds the
-//! most violated rows and cones (the worse half of the violated ones, at most [`BATCH`] at
-//! once, most violated first; a batch that makes the working set dependent is cut back to
-//! its most violated member). A point is returned only when the KKT conditions of the full
-//! problem hold: every row and cone satisfied to a thousandth of the acceptance tolerance,
-//! every multiplier nonnegative, the members of the working set active, and the stationarity
-//! residual `Px + q + Σ λ_r a_r + Σ μ_c ∇G_c(x)` below [`STAT_TOL`] relative to the gradient's
-//! terms. The problem is convex, so that point is its optimum. Anything else (dependent rows,
-//! Newton not converging, no certificate within [`MAX_STEPS`] changes) returns `None` and the
-//! interior-point solve takes over. The working set starts empty and depends on the request
-//! only, so the answer does not depend on earlier replans.
+//! with H's banded Cholesky factorization ([`crate::band`]: a cone's `∇u` spans two
+//! neighbouring points, so H keeps P's band) and the multipliers from the Schur complement
+//! `S = E H⁻¹ Eᵀ` of the k equality rows E, every row of E sparse (a row's terms, a cone's
+//! `∇G`); with only rows H = P and it is one exact solve, with `P⁻¹ a_r` kept for the rows
+//! that entered the working set. Every row is a linear function of at most four variables,
+//! whatever it expresses: the solve knows rows only by their terms and bounds.
+//!
+//! The outer loop drops the member with the most negative multiplier, else adds the most
+//! violated rows and cones (the worse half of the violated ones, at most [`BATCH`] at once; a
+//! batch that makes the working set dependent is cut back to its most violated member). A
+//! point is returned only when the KKT conditions of the full problem hold: every row and
+//! cone satisfied to a thousandth of the acceptance tolerance, every multiplier nonnegative,
+//! the members of the working set active, and the stationarity residual `Px + q + Σ λ_r a_r +
+//! Σ μ_c ∇G_c(x)` below [`STAT_TOL`] relative to the gradient's terms. The problem is convex,
+//! so that point is its optimum. Anything else (dependent rows, Newton not converging, no
+//! certificate within [`MAX_STEPS`] changes) is a [`NoCertificate`] and the interior-point
+//! solve takes over.
+//!
+//! **Warm start.** The loop may start from a guessed working set: the previous plan's, each
+//! member found again by what it expresses and where (its kind, branch and support index,
+//! shifted by the pinned steps). A guess that is right costs one solve; a wrong one is
+//! corrected by the same loop (or dropped, when it is dependent). The answer does not depend
+//! on the guess: the working set is kept sorted, a working set with rows only has one exact
+//! solve, and Newton's method on a working set with cones always starts from the
+//! unconstrained minimizer with zero multipliers, so the returned point is a function of the
+//! final working set alone, which the certificate makes the optimal one.
 
-use clarabel::qdldl::QDLDLFactorisation;
-use nalgebra::{DMatrix, DVector};
-
-use crate::constraints::Constraints;
+use crate::band::Band;
+use crate::constraints::{Constraints, Kind};
 use crate::grid::Lin;
 
 /// Working-set changes before the interior-point solve takes over.
 pub(crate) const MAX_STEPS: usize = 60;
-
-/// Spare vectors a solve keeps for the next one.
-const POOL_SIZE: usize = 256;
 
 /// Most rows or cones added to the working set in one step.
 const BATCH: usize = 8;
@@ -61,6 +69,28 @@ const DUAL_TOL: f64 = 1e-10;
 /// Largest stationarity residual, relative to the largest term of the gradient,
 /// `1 + max |q| + max |Px| + max |λ a|` (the accuracy of the factorization of P).
 pub(crate) const STAT_TOL: f64 = 1e-8;
+
+/// Most terms of one equality row: a row's four, or a cone's `∇G` over the union of its
+/// parts' terms.
+const TERMS: usize = 12;
+
+/// Why the active-set solve returned no certificate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NoCertificate {
+    /// It does not apply: the risk term is on, a branch weight is 0 (P is singular), a cone
+    /// is not of the Plan-Z shape, or P's factorization failed.
+    NotApplicable,
+    /// The working set became linearly dependent (its Schur complement is not positive
+    /// definite) and no smaller batch was left to try.
+    Dependent,
+    /// Newton's method on a working set with cones did not converge.
+    Newton,
+    /// More than `MAX_STEPS` working-set changes.
+    Steps,
+    /// Every row and cone holds, but a member of the working set is not active or the
+    /// stationarity residual is above its tolerance.
+    Kkt,
+}
 
 /// The objective's data: P (upper triangle, CSC), q, and the unconstrained minimizer.
 pub(crate) struct Objective<'a> {
@@ -94,16 +124,74 @@ impl Objective<'_> {
 
 /// A member of the working set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-enum Member {
+pub(crate) enum Member {
+    /// A linear row, by index.
     Row(usize),
+    /// A cone, by index.
     Cone(usize),
 }
 
-/// A linear function's gradient as a dense vector.
-fn dense(lin: &Lin, out: &mut [f64]) {
-    out.fill(0.0);
-    for (c, a) in lin.terms() {
-        out[c] += a;
+/// What a member of a working set expresses, to find it again in the next problem.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Key {
+    Row { kind: Kind, branch: usize, index: usize },
+    Cone { kind: Kind, index: usize },
+}
+
+/// A remembered working set: the problem family it belongs to, the shared points of the plan
+/// it solved (absolute, `s_P..=s_2P`) and its members.
+#[derive(Debug, Default)]
+struct Memory {
+    family: u64,
+    used: u64,
+    shared: Vec<f64>,
+    keys: Vec<Key>,
+}
+
+/// Working sets remembered for warm starts, one per problem family.
+const MEMORIES: usize = 4;
+
+/// A sparse equality row: its terms and right-hand side.
+#[derive(Debug, Clone, Copy)]
+struct Sparse {
+    len: usize,
+    cols: [usize; TERMS],
+    coefs: [f64; TERMS],
+}
+
+impl Sparse {
+    const EMPTY: Sparse = Sparse {
+        len: 0,
+        cols: [0; TERMS],
+        coefs: [0.0; TERMS],
+    };
+
+    fn of(lin: &Lin) -> Sparse {
+        let mut s = Sparse::EMPTY;
+        s.add(lin, 1.0);
+        s
+    }
+
+    /// Adds `scale` times the variable part of `lin`.
+    fn add(&mut self, lin: &Lin, scale: f64) {
+        for (c, a) in lin.terms() {
+            match self.cols[..self.len].iter().position(|&k| k == c) {
+                Some(k) => self.coefs[k] += scale * a,
+                None => {
+                    self.cols[self.len] = c;
+                    self.coefs[self.len] = scale * a;
+                    self.len += 1;
+                }
+            }
+        }
+    }
+
+    fn dot(&self, v: &[f64]) -> f64 {
+        self.cols[..self.len]
+            .iter()
+            .zip(&self.coefs[..self.len])
+            .map(|(&c, &a)| a * v[c])
+            .sum()
     }
 }
 
@@ -119,78 +207,99 @@ fn plan_z_shaped(parts: &[Lin; 3]) -> bool {
     t.len == w.len && t.terms().zip(w.terms()).all(|(a, b)| a == b)
 }
 
-/// Reusable buffers of the active-set solve.
+/// Reusable buffers of the active-set solve; after the first solves of a layout none of its
+/// calls allocates.
 #[derive(Default)]
 pub(crate) struct ActiveSet {
+    /// The working set, sorted.
     work: Vec<Member>,
-    /// Equality rows of the current Newton step (dense) and their right-hand sides.
-    rows: Vec<Vec<f64>>,
-    rhs: Vec<f64>,
-    /// `H⁻¹ e` of each equality row.
-    z: Vec<Vec<f64>>,
-    /// `∇u` and `P⁻¹∇u` of the working cones with a positive multiplier, and `2μ`.
-    wu: Vec<Vec<f64>>,
-    pwu: Vec<Vec<f64>>,
-    coef: Vec<f64>,
+    /// Whether each row or cone is in the working set.
+    in_rows: Vec<bool>,
+    in_cones: Vec<bool>,
     /// Multipliers of the working set, in its order.
     mult: Vec<f64>,
-    tmp: Vec<f64>,
+    /// The members added by the last batch, most violated first.
+    batch: Vec<Member>,
+    /// The guessed working set of a warm start.
+    guess: Vec<Member>,
+    /// The equality rows of the current Newton step, in the working set's order.
+    eq: Vec<Sparse>,
+    rhs: Vec<f64>,
+    /// `H⁻¹ e` of each equality row (`k × nvar`).
+    z: Vec<f64>,
+    /// The Schur complement and its Cholesky factor (`k × k`), and the multipliers.
+    schur: Vec<f64>,
+    nu: Vec<f64>,
+    /// `P⁻¹ a_r` of the rows met so far in this solve: the slot of each row and the data.
+    cache_slot: Vec<u32>,
+    cache: Vec<f64>,
+    /// H with the curvature of the working cones.
+    h: Option<Band>,
+    xh: Vec<f64>,
     grad: Vec<f64>,
-    /// Spare vectors.
-    pool: Vec<Vec<f64>>,
     /// The violated rows and cones of a step, with their relative excess.
     candidates: Vec<(Member, f64)>,
-    /// The point before the last batch was added.
-    last_x: Vec<f64>,
-    /// Largest term `|λ a|` of the last stationarity check.
-    constraint_force: f64,
-    /// `P⁻¹ a_r` of the rows met so far in this solve.
-    cache: Vec<Option<Vec<f64>>>,
+    /// Remembered working sets.
+    memories: Vec<Memory>,
+    clock: u64,
 }
 
-fn take(pool: &mut Vec<Vec<f64>>, n: usize) -> Vec<f64> {
-    let mut v = pool.pop().unwrap_or_default();
-    v.clear();
-    v.resize(n, 0.0);
-    v
-}
+/// No cached `P⁻¹ a_r`.
+const UNCACHED: u32 = u32::MAX;
 
 impl ActiveSet {
-    /// The optimum into `x` and the number of working-set changes, or `None` when no
-    /// certificate was found (see the module docs). `ldl` factors P exactly (no
-    /// regularization).
+    /// The optimum into `x` and the number of working-set changes, or why there is no
+    /// certificate (see the module docs). `p` is P's factorization (exact, no
+    /// regularization); the solve starts from the working set [`ActiveSet::recall`] guessed.
     pub fn solve(
         &mut self,
-        ldl: &mut QDLDLFactorisation<f64>,
+        p: &mut Band,
         obj: &Objective<'_>,
         cons: &Constraints,
         x: &mut Vec<f64>,
-    ) -> Option<usize> {
+    ) -> Result<usize, NoCertificate> {
         if !cons.cones.iter().all(|c| plan_z_shaped(&c.parts)) {
-            return None;
+            return Err(NoCertificate::NotApplicable);
         }
-        self.work.clear();
-        self.mult.clear();
-        self.cache_clear(cons.rows.len());
         x.clear();
         x.extend_from_slice(obj.x0);
-        let mut added = 0;
-        self.last_x.clear();
-        self.last_x.extend_from_slice(x);
+        self.in_rows.clear();
+        self.in_rows.resize(cons.rows.len(), false);
+        self.in_cones.clear();
+        self.in_cones.resize(cons.cones.len(), false);
+        self.cache_slot.clear();
+        self.cache_slot.resize(cons.rows.len(), UNCACHED);
+        self.cache.clear();
+        self.work.clear();
+        self.batch.clear();
+        let mut warm = !self.guess.is_empty();
+        for k in 0..self.guess.len() {
+            let m = self.guess[k];
+            self.insert(m);
+        }
+        self.guess.clear();
         for step in 0..=MAX_STEPS {
-            if self.newton(ldl, obj, cons, x).is_none() {
-                // A batch that made the working set dependent: keep its most violated member.
-                if added <= 1 {
-                    return None;
+            if let Err(fail) = self.newton(p, obj, cons, x) {
+                if warm {
+                    // A guess that does not solve: start cold.
+                    warm = false;
+                    while let Some(m) = self.work.pop() {
+                        self.mark(m, false);
+                    }
+                    continue;
                 }
-                self.work.truncate(self.work.len() + 1 - added);
-                self.mult.truncate(self.work.len());
-                added = 1;
-                x.copy_from_slice(&self.last_x);
+                // A batch that made the working set dependent: keep its most violated member.
+                if fail != NoCertificate::Dependent || self.batch.len() <= 1 {
+                    return Err(fail);
+                }
+                for k in 1..self.batch.len() {
+                    let m = self.batch[k];
+                    self.remove(m);
+                }
+                self.batch.truncate(1);
                 continue;
             }
-            self.last_x.clear();
-            self.last_x.extend_from_slice(x);
+            warm = false;
             let largest = self.mult.iter().fold(1.0_f64, |m, l| m.max(l.abs()));
             let negative = self
                 .mult
@@ -200,55 +309,81 @@ impl ActiveSet {
                 .min_by(|a, b| a.1.total_cmp(b.1))
                 .map(|(j, _)| j);
             if let Some(j) = negative {
-                self.work.remove(j);
-                self.mult.remove(j);
+                let m = self.work[j];
+                self.remove(m);
+                self.batch.clear();
                 continue;
             }
-            let row_excess = cons
-                .rows
-                .iter()
-                .enumerate()
-                .filter(|(r, _)| !self.work.contains(&Member::Row(*r)))
-                .map(|(r, row)| {
-                    let (excess, scale) = row.excess(x);
-                    (Member::Row(r), excess / scale)
-                });
-            let cone_excess = cons
-                .cones
-                .iter()
-                .enumerate()
-                .filter(|(c, _)| !self.work.contains(&Member::Cone(*c)))
-                .map(|(c, cone)| {
-                    let (g, scale) = cone_value(&cone.parts, x);
-                    // G <= 0 with t >= 0; a point with t < 0 violates the cone outright.
-                    let t = cone.parts[0].eval(x);
-                    let excess = if t < 0.0 { 1.0 } else { g / (1.0 + scale) };
-                    (Member::Cone(c), excess)
-                });
             self.candidates.clear();
-            self.candidates.extend(
-                row_excess
-                    .chain(cone_excess)
-                    .filter(|&(_, e)| e > FEAS_TOL || e.is_nan()),
-            );
+            for (r, row) in cons.rows.iter().enumerate() {
+                if self.in_rows[r] {
+                    continue;
+                }
+                let (excess, scale) = row.excess(x);
+                let e = excess / scale;
+                if e > FEAS_TOL || e.is_nan() {
+                    self.candidates.push((Member::Row(r), e));
+                }
+            }
+            for (c, cone) in cons.cones.iter().enumerate() {
+                if self.in_cones[c] {
+                    continue;
+                }
+                let (g, scale) = cone_value(&cone.parts, x);
+                // G <= 0 with t >= 0; a point with t < 0 violates the cone outright.
+                let t = cone.parts[0].eval(x);
+                let e = if t < 0.0 { 1.0 } else { g / (1.0 + scale) };
+                if e > FEAS_TOL || e.is_nan() {
+                    self.candidates.push((Member::Cone(c), e));
+                }
+            }
             if self.candidates.is_empty() {
-                return (self.members_active(cons, x) && self.stationary(obj, cons, x))
-                    .then_some(step);
+                return if self.members_active(cons, x) && self.stationary(obj, cons, x) {
+                    Ok(step)
+                } else {
+                    Err(NoCertificate::Kkt)
+                };
             }
             if step == MAX_STEPS {
-                return None;
+                return Err(NoCertificate::Steps);
             }
             // The most violated half of the violated rows and cones (at most BATCH), most
             // violated first.
             self.candidates
-                .sort_by(|a, b| b.1.total_cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
-            added = self.candidates.len().div_ceil(2).min(BATCH);
-            for &(m, _) in &self.candidates[..added] {
-                self.work.push(m);
-                self.mult.push(0.0);
+                .sort_unstable_by(|a, b| b.1.total_cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
+            let added = self.candidates.len().div_ceil(2).min(BATCH);
+            self.batch.clear();
+            for k in 0..added {
+                let m = self.candidates[k].0;
+                self.batch.push(m);
+                self.insert(m);
             }
         }
-        None
+        Err(NoCertificate::Steps)
+    }
+
+    fn mark(&mut self, m: Member, on: bool) {
+        match m {
+            Member::Row(r) => self.in_rows[r] = on,
+            Member::Cone(c) => self.in_cones[c] = on,
+        }
+    }
+
+    /// Adds a member at its place in the sorted working set (its multiplier comes from
+    /// the next Newton solve).
+    fn insert(&mut self, m: Member) {
+        if let Err(at) = self.work.binary_search(&m) {
+            self.work.insert(at, m);
+            self.mark(m, true);
+        }
+    }
+
+    /// Removes a member from the working set.
+    fn remove(&mut self, m: Member) {
+        if let Ok(at) = self.work.binary_search(&m) {
+            self.work.remove(at);
+            self.mark(m, false);
+        }
     }
 
     /// Every member of the working set holds as an equality (to [`FEAS_TOL`]).
@@ -265,18 +400,6 @@ impl ActiveSet {
         })
     }
 
-    /// Empties the cache of `P⁻¹ a_r` for a problem of `rows` rows, keeping at most
-    /// [`POOL_SIZE`] spare vectors.
-    fn cache_clear(&mut self, rows: usize) {
-        for slot in &mut self.cache {
-            if let Some(v) = slot.take() {
-                self.pool.push(v);
-            }
-        }
-        self.pool.truncate(POOL_SIZE);
-        self.cache.resize_with(rows, || None);
-    }
-
     /// Cones in the working set of the last solve.
     pub fn active_cones(&self) -> usize {
         self.work
@@ -285,162 +408,171 @@ impl ActiveSet {
             .count()
     }
 
-    /// Newton's method on the working set from `x` (see the module docs); leaves the point
-    /// in `x` and the multipliers in `self.mult`. `None` when a Schur complement is not
-    /// positive definite or the iteration does not converge.
+    /// `P⁻¹ a_r` of row r into `out`, from the cache or solved and cached.
+    fn row_solve(&mut self, p: &mut Band, r: usize, e: &Sparse, out: &mut [f64]) {
+        let nvar = out.len();
+        let slot = self.cache_slot[r];
+        if slot != UNCACHED {
+            let at = slot as usize * nvar;
+            out.copy_from_slice(&self.cache[at..at + nvar]);
+            return;
+        }
+        out.fill(0.0);
+        for k in 0..e.len {
+            out[e.cols[k]] += e.coefs[k];
+        }
+        p.solve(out);
+        self.cache_slot[r] = u32::try_from(self.cache.len() / nvar).unwrap_or(UNCACHED);
+        self.cache.extend_from_slice(out);
+    }
+
+    /// Newton's method on the working set (see the module docs); leaves the point in `x`
+    /// and the multipliers in `self.mult`.
     fn newton(
         &mut self,
-        ldl: &mut QDLDLFactorisation<f64>,
+        p: &mut Band,
         obj: &Objective<'_>,
         cons: &Constraints,
         x: &mut [f64],
-    ) -> Option<()> {
+    ) -> Result<(), NoCertificate> {
         let nvar = x.len();
+        let k = self.work.len();
         let linear = self.work.iter().all(|m| matches!(m, Member::Row(_)));
-        for _ in 0..NEWTON_STEPS {
-            // The rank-one Hessian terms of the working cones with μ > 0.
-            let mut pool = std::mem::take(&mut self.pool);
-            pool.append(&mut self.wu);
-            pool.append(&mut self.pwu);
-            pool.append(&mut self.rows);
-            pool.append(&mut self.z);
-            self.coef.clear();
-            self.rhs.clear();
-            for (m, &mu) in self.work.iter().zip(&self.mult) {
-                if let (Member::Cone(c), true) = (m, mu > 0.0) {
-                    let mut wu = take(&mut pool, nvar);
-                    dense(&cons.cones[*c].parts[1], &mut wu);
-                    let mut pwu = wu.clone();
-                    ldl.solve(&mut pwu);
-                    self.wu.push(wu);
-                    self.pwu.push(pwu);
-                    self.coef.push(2.0 * mu);
-                }
-            }
-            // Woodbury: H⁻¹v = P⁻¹v - Z M⁻¹ Zᵀv, Z = P⁻¹W, M = D⁻¹ + WᵀZ.
-            let r = self.coef.len();
-            let m_inv = if r > 0 {
-                let mut m = DMatrix::<f64>::zeros(r, r);
-                for i in 0..r {
-                    for j in 0..r {
-                        m[(i, j)] = dot(&self.wu[i], &self.pwu[j]);
-                    }
-                    m[(i, i)] += 1.0 / self.coef[i];
-                }
-                Some(((&m + m.transpose()) * 0.5).cholesky()?)
-            } else {
-                None
-            };
-            // H⁻¹v from y = P⁻¹v: H⁻¹v = y - Z M⁻¹ (Wᵀy), as Zᵀv = WᵀP⁻¹v.
-            let (wu, pwu) = (&self.wu, &self.pwu);
-            let correct = |y: &mut [f64]| {
-                if let Some(chol) = &m_inv {
-                    let wty = DVector::from_iterator(r, wu.iter().map(|w| dot(w, y)));
-                    let c = chol.solve(&wty);
-                    for (z, ci) in pwu.iter().zip(c.iter()) {
-                        y.iter_mut().zip(z).for_each(|(y, z)| *y -= ci * z);
-                    }
-                }
-            };
-            // q̃ and x_H = -H⁻¹ q̃.
-            let mut xh = take(&mut pool, nvar);
-            xh.copy_from_slice(obj.q);
-            for (w, &c) in wu.iter().zip(&self.coef) {
-                let s = c * dot(w, x);
-                xh.iter_mut().zip(w).for_each(|(q, w)| *q -= s * w);
-            }
-            ldl.solve(&mut xh);
-            correct(&mut xh);
-            xh.iter_mut().for_each(|v| *v = -*v);
-            // Equality rows.
-            for m in &self.work {
-                let mut e = take(&mut pool, nvar);
-                let mut z = take(&mut pool, nvar);
-                let f = match *m {
-                    Member::Row(k) => {
-                        let row = &cons.rows[k];
-                        dense(&row.lin, &mut e);
-                        let cached = self.cache[k].get_or_insert_with(|| {
-                            let mut y = take(&mut pool, nvar);
-                            y.copy_from_slice(&e);
-                            ldl.solve(&mut y);
-                            y
-                        });
-                        z.copy_from_slice(cached);
-                        row.upper - row.lin.constant
-                    }
-                    Member::Cone(c) => {
-                        let parts = &cons.cones[c].parts;
-                        self.tmp.clear();
-                        self.tmp.resize(nvar, 0.0);
-                        for (k, sign) in [(0, -2.0), (1, 2.0), (2, 2.0)] {
-                            let value = parts[k].eval(x);
-                            dense(&parts[k], &mut self.tmp);
-                            e.iter_mut()
-                                .zip(&self.tmp)
-                                .for_each(|(e, d)| *e += sign * value * d);
-                        }
-                        z.copy_from_slice(&e);
-                        ldl.solve(&mut z);
-                        dot(&e, x) - cone_value(parts, x).0
-                    }
-                };
-                correct(&mut z);
-                self.rows.push(e);
-                self.z.push(z);
-                self.rhs.push(f);
-            }
-            let k = self.work.len();
-            let nu = if k > 0 {
-                let mut s = DMatrix::<f64>::zeros(k, k);
-                let mut rhs = DVector::<f64>::zeros(k);
-                for (j, m) in self.work.iter().enumerate() {
-                    let row_dot = |v: &[f64]| match *m {
-                        Member::Row(r) => cons.rows[r].lin.terms().map(|(c, a)| a * v[c]).sum(),
-                        Member::Cone(_) => dot(&self.rows[j], v),
-                    };
-                    rhs[j] = row_dot(&xh) - self.rhs[j];
-                    for l in 0..k {
-                        s[(j, l)] = row_dot(&self.z[l]);
-                    }
-                }
-                ((&s + s.transpose()) * 0.5).cholesky()?.solve(&rhs)
-            } else {
-                DVector::zeros(0)
-            };
-            for (l, z) in nu.iter().zip(&self.z) {
-                xh.iter_mut().zip(z).for_each(|(x, z)| *x -= l * z);
-            }
-            if xh.iter().any(|v| !v.is_finite()) {
-                return None;
-            }
-            let moved = xh
-                .iter()
-                .zip(x.iter())
-                .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
-            let size = xh.iter().fold(1.0_f64, |m, a| m.max(a.abs()));
-            x.copy_from_slice(&xh);
-            pool.push(xh);
-            self.mult.clear();
-            self.mult.extend(nu.iter());
-            self.pool = pool;
-            if linear {
-                return Some(());
-            }
-            if moved <= 1e-10 * size {
-                let active_hold = self.work.iter().all(|m| match *m {
-                    Member::Row(_) => true,
-                    Member::Cone(c) => {
-                        let (g, scale) = cone_value(&cons.cones[c].parts, x);
-                        g.abs() <= FEAS_TOL * (1.0 + scale)
-                    }
-                });
-                if active_hold {
-                    return Some(());
-                }
-            }
+        self.mult.clear();
+        self.mult.resize(k, 0.0);
+        x.copy_from_slice(obj.x0);
+        self.z.resize(k * nvar, 0.0);
+        self.xh.resize(nvar, 0.0);
+        if self.h.as_ref().is_none_or(|h| h.layout != p.layout) {
+            self.h = Some(p.clone());
         }
-        None
+        let mut z = std::mem::take(&mut self.z);
+        let mut xh = std::mem::take(&mut self.xh);
+        let result = (|| {
+            for _ in 0..NEWTON_STEPS {
+                // H: P with the curvature of the working cones with μ > 0.
+                let curved = self
+                    .work
+                    .iter()
+                    .zip(&self.mult)
+                    .any(|(m, &mu)| matches!(m, Member::Cone(_)) && mu > 0.0);
+                xh.copy_from_slice(obj.q);
+                if curved {
+                    let h = self.h.as_mut().ok_or(NoCertificate::NotApplicable)?;
+                    h.load(obj.values);
+                    for (m, &mu) in self.work.iter().zip(&self.mult) {
+                        if let (Member::Cone(c), true) = (*m, mu > 0.0) {
+                            let u = &cons.cones[c].parts[1];
+                            let (cols, coefs) = (&u.cols[..u.len], &u.coefs[..u.len]);
+                            if !h.add_outer(cols, coefs, 2.0 * mu) {
+                                return Err(NoCertificate::NotApplicable);
+                            }
+                            // q̃ = q - 2μ (∇uᵀx̄) ∇u.
+                            let s = 2.0 * mu * (u.eval(x) - u.constant);
+                            for (c, a) in u.terms() {
+                                xh[c] -= s * a;
+                            }
+                        }
+                    }
+                    if !h.factor() {
+                        return Err(NoCertificate::Newton);
+                    }
+                }
+                // x_H = -H⁻¹ q̃.
+                if curved {
+                    self.h.as_mut().ok_or(NoCertificate::NotApplicable)?.solve(&mut xh);
+                } else {
+                    p.solve(&mut xh);
+                }
+                xh.iter_mut().for_each(|v| *v = -*v);
+                // The equality rows and H⁻¹ e of each.
+                self.eq.clear();
+                self.rhs.clear();
+                for j in 0..k {
+                    let (e, f) = match self.work[j] {
+                        Member::Row(r) => {
+                            let row = &cons.rows[r];
+                            (Sparse::of(&row.lin), row.upper - row.lin.constant)
+                        }
+                        Member::Cone(c) => {
+                            let parts = &cons.cones[c].parts;
+                            let mut e = Sparse::EMPTY;
+                            for (part, sign) in parts.iter().zip([-2.0, 2.0, 2.0]) {
+                                e.add(part, sign * part.eval(x));
+                            }
+                            let f = e.dot(x) - cone_value(parts, x).0;
+                            (e, f)
+                        }
+                    };
+                    let zj = &mut z[j * nvar..(j + 1) * nvar];
+                    match (self.work[j], curved) {
+                        (Member::Row(r), false) => self.row_solve(p, r, &e, zj),
+                        _ => {
+                            zj.fill(0.0);
+                            for t in 0..e.len {
+                                zj[e.cols[t]] += e.coefs[t];
+                            }
+                            if curved {
+                                self.h.as_mut().ok_or(NoCertificate::NotApplicable)?.solve(zj);
+                            } else {
+                                p.solve(zj);
+                            }
+                        }
+                    }
+                    self.eq.push(e);
+                    self.rhs.push(f);
+                }
+                // The Schur complement S ν = E x_H - f, by Cholesky.
+                self.schur.clear();
+                self.schur.resize(k * k, 0.0);
+                self.nu.clear();
+                for j in 0..k {
+                    for l in 0..k {
+                        let a = self.eq[j].dot(&z[l * nvar..(l + 1) * nvar]);
+                        let b = self.eq[l].dot(&z[j * nvar..(j + 1) * nvar]);
+                        self.schur[j * k + l] = 0.5 * (a + b);
+                    }
+                    self.nu.push(self.eq[j].dot(&xh) - self.rhs[j]);
+                }
+                if !cholesky_solve(&mut self.schur, &mut self.nu, k) {
+                    return Err(NoCertificate::Dependent);
+                }
+                for (l, &nu) in self.nu.iter().enumerate() {
+                    for (v, zl) in xh.iter_mut().zip(&z[l * nvar..(l + 1) * nvar]) {
+                        *v -= nu * zl;
+                    }
+                }
+                if xh.iter().any(|v| !v.is_finite()) {
+                    return Err(NoCertificate::Newton);
+                }
+                let moved = xh
+                    .iter()
+                    .zip(x.iter())
+                    .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+                let size = xh.iter().fold(1.0_f64, |m, a| m.max(a.abs()));
+                x.copy_from_slice(&xh);
+                self.mult.copy_from_slice(&self.nu);
+                if linear {
+                    return Ok(());
+                }
+                if moved <= 1e-10 * size {
+                    let active_hold = self.work.iter().all(|m| match *m {
+                        Member::Row(_) => true,
+                        Member::Cone(c) => {
+                            let (g, scale) = cone_value(&cons.cones[c].parts, x);
+                            g.abs() <= FEAS_TOL * (1.0 + scale)
+                        }
+                    });
+                    if active_hold {
+                        return Ok(());
+                    }
+                }
+            }
+            Err(NoCertificate::Newton)
+        })();
+        self.z = z;
+        self.xh = xh;
+        result
     }
 
     /// The stationarity certificate at `x` with the working set's multipliers.
@@ -452,33 +584,151 @@ impl ActiveSet {
         let px = self.grad.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         let qmax = obj.q.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         self.grad.iter_mut().zip(obj.q).for_each(|(g, q)| *g += q);
-        self.constraint_force = 0.0;
+        let mut force = 0.0_f64;
         for (m, &l) in self.work.iter().zip(&self.mult) {
             match *m {
                 Member::Row(k) => {
                     for (c, a) in cons.rows[k].lin.terms() {
                         self.grad[c] += l * a;
-                        self.constraint_force = self.constraint_force.max((l * a).abs());
+                        force = force.max((l * a).abs());
                     }
                 }
                 Member::Cone(c) => {
                     let parts = &cons.cones[c].parts;
-                    for (k, sign) in [(0, -2.0), (1, 2.0), (2, 2.0)] {
-                        let value = parts[k].eval(x);
-                        for (col, a) in parts[k].terms() {
+                    for (part, sign) in parts.iter().zip([-2.0, 2.0, 2.0]) {
+                        let value = part.eval(x);
+                        for (col, a) in part.terms() {
                             let f = l * sign * value * a;
                             self.grad[col] += f;
-                            self.constraint_force = self.constraint_force.max(f.abs());
+                            force = force.max(f.abs());
                         }
                     }
                 }
             }
         }
         let residual = self.grad.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        residual <= STAT_TOL * (1.0 + qmax + px + self.constraint_force)
+        residual <= STAT_TOL * (1.0 + qmax + px + force)
+    }
+
+    /// Guesses the working set of the next [`ActiveSet::solve`] from the one remembered for
+    /// `family`: shifted by `pin` steps when the problem's pins `pinned` (absolute) are that
+    /// plan's shared points (the closed loop's next plan), else unshifted (the same instant
+    /// solved again). Members that the problem does not have are left out.
+    pub fn recall(&mut self, family: u64, pinned: &[f64], pin: usize, cons: &Constraints) {
+        self.guess.clear();
+        let Some(memory) = self.memories.iter().find(|m| m.family == family) else {
+            return;
+        };
+        let carried = memory.shared.len() == pinned.len()
+            && memory
+                .shared
+                .iter()
+                .zip(pinned)
+                .all(|(a, b)| (a - b).abs() <= 1e-6 * (1.0 + a.abs()));
+        let shift = if carried { pin } else { 0 };
+        for key in &memory.keys {
+            let found = match *key {
+                Key::Row {
+                    kind,
+                    branch,
+                    index,
+                } => index.checked_sub(shift).and_then(|i| {
+                    cons.rows
+                        .iter()
+                        .position(|r| r.at == (branch, i) && r.kind == kind)
+                        .map(Member::Row)
+                }),
+                Key::Cone { kind, index } => index.checked_sub(shift).and_then(|i| {
+                    cons.cones
+                        .iter()
+                        .position(|c| c.index == i && c.kind == kind)
+                        .map(Member::Cone)
+                }),
+            };
+            if let Some(m) = found {
+                self.guess.push(m);
+            }
+        }
+    }
+
+    /// Remembers the working set of the last certified solve for `family`, with the plan's
+    /// shared points `shared` (absolute, `s_P..=s_2P`).
+    pub fn remember(&mut self, family: u64, shared: &[f64], cons: &Constraints) {
+        self.clock += 1;
+        let slot = match self.memories.iter().position(|m| m.family == family) {
+            Some(i) => i,
+            None if self.memories.len() < MEMORIES => {
+                self.memories.push(Memory::default());
+                self.memories.len() - 1
+            }
+            None => (0..self.memories.len())
+                .min_by_key(|&i| self.memories[i].used)
+                .unwrap_or(0),
+        };
+        let memory = &mut self.memories[slot];
+        memory.family = family;
+        memory.used = self.clock;
+        memory.shared.clear();
+        memory.shared.extend_from_slice(shared);
+        memory.keys.clear();
+        memory.keys.extend(self.work.iter().map(|m| match *m {
+            Member::Row(r) => Key::Row {
+                kind: cons.rows[r].kind,
+                branch: cons.rows[r].at.0,
+                index: cons.rows[r].at.1,
+            },
+            Member::Cone(c) => Key::Cone {
+                kind: cons.cones[c].kind,
+                index: cons.cones[c].index,
+            },
+        }));
+    }
+
+    /// Forgets every remembered working set.
+    pub fn forget(&mut self) {
+        self.memories.clear();
+        self.guess.clear();
+    }
+
+    /// The size of the guessed working set (for the statistics).
+    pub fn guessed(&self) -> usize {
+        self.guess.len()
     }
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+/// Solves `S y = b` in place for a symmetric positive definite `k × k` matrix `s`
+/// (row-major, overwritten by its Cholesky factor); false when it is not numerically
+/// positive definite.
+fn cholesky_solve(s: &mut [f64], b: &mut [f64], k: usize) -> bool {
+    for j in 0..k {
+        for i in 0..=j {
+            let mut sum = s[j * k + i];
+            for l in 0..i {
+                sum -= s[j * k + l] * s[i * k + l];
+            }
+            if i == j {
+                if !(sum > 0.0) || !sum.is_finite() {
+                    return false;
+                }
+                s[j * k + j] = sum.sqrt();
+            } else {
+                s[j * k + i] = sum / s[i * k + i];
+            }
+        }
+    }
+    for j in 0..k {
+        let mut sum = b[j];
+        for l in 0..j {
+            sum -= s[j * k + l] * b[l];
+        }
+        b[j] = sum / s[j * k + j];
+    }
+    for j in (0..k).rev() {
+        let mut sum = b[j];
+        for l in j + 1..k {
+            sum -= s[l * k + j] * b[l];
+        }
+        b[j] = sum / s[j * k + j];
+    }
+    true
 }

@@ -86,6 +86,7 @@
 //! described above.
 
 mod active;
+mod band;
 mod constraints;
 mod cost;
 mod grid;
@@ -97,5 +98,5 @@ mod validate;
 pub use cost::branch_cost;
 pub use grid::{derivatives, initial_pins};
 pub use policies::{binary_entropy, plan_z, select_alternative, weights, Alternative, Selection};
-pub use solve::{plan, SolvePath, SolveStats, SolverOptions, Workspace};
+pub use solve::{plan, NoCertificate, SolvePath, SolveStats, SolverOptions, Workspace};
 pub use validate::{validate, PlanError};

@@ -61,6 +61,8 @@ pub fn episode(
     workspace: &mut Workspace,
 ) -> Result<Episode, RunError> {
     let path = ReferencePath::new(&instance.path)?;
+    // The episode's plans depend on this episode alone.
+    workspace.forget_working_sets();
     let vehicle = &instance.vehicle;
     let timing = instance.timing;
     let params = &instance.planner;

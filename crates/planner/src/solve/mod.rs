@@ -35,5 +35,5 @@ mod workspace;
 
 pub use options::SolverOptions;
 pub use pipeline::plan;
-pub use stats::{SolvePath, SolveStats};
+pub use stats::{NoCertificate, SolvePath, SolveStats};
 pub use workspace::Workspace;

@@ -19,6 +19,10 @@ pub struct SolverOptions {
     pub full_brake_check: bool,
     /// Try the certified active-set solve before clarabel (default on).
     pub active_set: bool,
+    /// Start the active-set solve from the working set of the last certified plan of the
+    /// same problem family, shifted by the pinned steps (default on); off, every solve starts
+    /// from the empty working set. The returned plan is the same either way.
+    pub warm_start: bool,
     /// Solve with clarabel's fast settings and a cached solver first, with its defaults only
     /// when that does not end `Solved` (default on); off, every clarabel solve uses its
     /// defaults and a fresh solver.
@@ -38,6 +42,7 @@ impl Default for SolverOptions {
         Self {
             full_brake_check: true,
             active_set: true,
+            warm_start: true,
             fast_settings: true,
             screening_rounds: SCREEN_ROUNDS,
             fast_max_iter: clarabel_limit,

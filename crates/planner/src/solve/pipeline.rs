@@ -4,7 +4,7 @@ use std::time::Instant;
 
 use phantasis_model::{PlanRequest, PlanResult, Policy};
 
-use crate::active::Objective;
+use crate::active::{NoCertificate, Objective};
 use crate::cost::branch_cost;
 use crate::grid::{derivatives, Frame, Layout};
 use crate::policies::{self, plan_z, Setup};
@@ -35,16 +35,52 @@ fn plan_z_result(request: &PlanRequest, fallback: Option<String>, iterations: u3
     }
 }
 
-/// The certified active-set solve into the problem's `x` (see [`crate::active`]); false
-/// when it found no certificate or does not apply (switched off, the reference not exact,
-/// the risk term on).
-fn certify(ws: &mut Workspace, exact_reference: bool, stats: &mut SolveStats) -> bool {
+/// The problem family of a setup, for the warm start's memory: the policy, and per branch
+/// the objects it treats as real (id and first gap index), and the objects considered.
+fn family(request: &PlanRequest, setup: &Setup) -> u64 {
+    // FNV-1a over the words.
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut mix = |v: u64| {
+        h ^= v;
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    };
+    mix(request.policy as u64);
+    mix(setup.branches.len() as u64);
+    for branch in &setup.branches {
+        mix(branch.real.len() as u64);
+        for &(k, from) in &branch.real {
+            mix(request.objects[k].id);
+            mix(from as u64);
+        }
+    }
+    mix(setup.considered.len() as u64);
+    for &k in &setup.considered {
+        mix(request.objects[k].id);
+    }
+    h
+}
+
+/// The certified active-set solve into the problem's `x` (see [`crate::active`]), warm
+/// started from the working set of the last plan of the same family; the reason when it
+/// found no certificate or does not apply (switched off, the reference not exact, the risk
+/// term on).
+fn certify(
+    ws: &mut Workspace,
+    request: &PlanRequest,
+    (setup, layout, frame): (&Setup, Layout, &Frame),
+    exact_reference: bool,
+    stats: &mut SolveStats,
+) -> Result<(), NoCertificate> {
     if !ws.options.active_set || !exact_reference || !ws.problem.risk.is_empty() {
-        return false;
+        return Err(NoCertificate::NotApplicable);
     }
     let s = &mut ws.problem;
-    let (Some((_, ldl)), Some(pattern)) = (ws.reference.ldl.as_mut(), s.pattern.as_ref()) else {
-        return false;
+    let (Some(band), true, Some(pattern)) = (
+        ws.reference.band.as_mut(),
+        ws.reference.factored,
+        s.pattern.as_ref(),
+    ) else {
+        return Err(NoCertificate::NotApplicable);
     };
     let objective = Objective {
         colptr: &pattern.colptr,
@@ -53,12 +89,24 @@ fn certify(ws: &mut Workspace, exact_reference: bool, stats: &mut SolveStats) ->
         q: &s.q,
         x0: &ws.reference.point,
     };
-    let Some(steps) = ws.active.solve(ldl, &objective, &s.cons, &mut s.x) else {
-        return false;
-    };
+    let family = family(request, setup);
+    let pin = layout.pin;
+    if ws.options.warm_start {
+        ws.active.recall(family, &request.pinned, pin, &s.cons);
+    }
+    stats.warm_members = u32::try_from(ws.active.guessed()).unwrap_or(u32::MAX);
+    let steps = ws.active.solve(band, &objective, &s.cons, &mut s.x)?;
     stats.active_set_steps = u32::try_from(steps).unwrap_or(u32::MAX);
     stats.active_cones = u32::try_from(ws.active.active_cones()).unwrap_or(u32::MAX);
-    true
+    // The plan's shared points s_P..=s_2P (absolute), which the next plan pins.
+    ws.shared.clear();
+    ws.shared.push(frame.origin);
+    for i in pin + 1..=2 * pin {
+        let c = layout.col(0, i).unwrap_or(0);
+        ws.shared.push(frame.origin + frame.base(i) + s.x[c]);
+    }
+    ws.active.remember(family, &ws.shared, &s.cons);
+    Ok(())
 }
 
 /// One replan of a validated request, its statistics counted in `stats`.
@@ -123,7 +171,13 @@ fn plan_valid(request: &PlanRequest, ws: &mut Workspace, stats: &mut SolveStats)
     ws.problem.assemble_objective(None);
     let exact = setup.branches.iter().all(|b| b.weight > 0.0);
     let exact = ws.reference.solve(&ws.problem, layout, exact) && exact;
-    let certified = certify(ws, exact, stats);
+    let certified = match certify(ws, request, (&setup, layout, &frame), exact, stats) {
+        Ok(()) => true,
+        Err(reason) => {
+            stats.uncertified = Some(reason);
+            false
+        }
+    };
     let mut ip = Interior {
         problem: &mut ws.problem,
         cache: &mut ws.cache,

@@ -1,15 +1,14 @@
-//! The reference solve: the unconstrained minimizer of the objective, with P's sparse LDLᵀ
-//! factorization kept per layout.
+//! The reference solve: the unconstrained minimizer of the objective, with P's banded
+//! Cholesky factorization ([`crate::band`]) kept per layout.
 //!
 //! Its point is the first screening reference and the start of the certified active-set
 //! solve, which reuses the factorization; the factorization's values are refreshed each
-//! replan and its symbolic part is kept while the layout stays the same.
+//! replan in place and its order and band are kept while the layout stays the same.
 
-use clarabel::qdldl::QDLDLFactorisation;
-
+use crate::band::Band;
 use crate::grid::Layout;
 
-use super::problem::{p_matrix, Problem};
+use super::problem::Problem;
 
 /// Regularization of the unconstrained reference solve, relative to P's largest diagonal.
 const REFERENCE_REG: f64 = 1e-9;
@@ -19,12 +18,10 @@ const REFERENCE_REG: f64 = 1e-9;
 pub(super) struct Reference {
     /// The unconstrained minimizer (deviation coordinates).
     pub point: Vec<f64>,
-    /// `P + εI` (values in the pattern).
-    p_reg: Vec<f64>,
-    /// Every index of `p_reg`, for the factorization's value update.
-    p_all: Vec<usize>,
-    /// The factorization of `P + εI` and the layout it was built for.
-    pub ldl: Option<(Layout, QDLDLFactorisation<f64>)>,
+    /// The factorization of `P + εI`, of the layout it names; `None` before the first solve.
+    pub band: Option<Band>,
+    /// Whether `band` holds a valid factorization of the last solve.
+    pub factored: bool,
 }
 
 impl Reference {
@@ -38,6 +35,7 @@ impl Reference {
         let nvar = layout.nvar();
         s.point.clear();
         s.point.resize(nvar, 0.0);
+        s.factored = false;
         let Some(pattern) = problem.pattern.as_ref() else {
             return false;
         };
@@ -48,33 +46,30 @@ impl Reference {
         } else {
             REFERENCE_REG * largest.max(1.0)
         };
-        s.p_reg.clone_from(&problem.p_nz);
-        for c in 0..nvar {
-            s.p_reg[diag(c)] += eps;
+        if s.band.as_ref().is_none_or(|b| b.layout != layout) {
+            s.band = Some(Band::new(pattern));
         }
-        if s.ldl.as_ref().is_none_or(|(l, _)| *l != layout) {
-            let p = p_matrix(pattern, &s.p_reg);
-            s.ldl = QDLDLFactorisation::new(&p, None).ok().map(|f| (layout, f));
-        } else if let Some((_, f)) = s.ldl.as_mut() {
-            s.p_all.clear();
-            s.p_all.extend(0..s.p_reg.len());
-            f.update_values(&s.p_all, &s.p_reg);
-            if f.refactor().is_err() {
-                s.ldl = None;
-            }
+        let Some(band) = s.band.as_mut() else {
+            return false;
+        };
+        band.load(&problem.p_nz);
+        if eps > 0.0 {
+            band.shift_diagonal(eps);
         }
-        if let Some((_, f)) = s.ldl.as_mut() {
-            s.point
-                .iter_mut()
-                .zip(&problem.q)
-                .for_each(|(r, q)| *r = -q);
-            f.solve(&mut s.point);
-            if s.point.iter().any(|r| !r.is_finite()) {
-                s.point.fill(0.0);
-                return false;
-            }
-            return true;
+        if !band.factor() {
+            return false;
         }
-        false
+        s.factored = true;
+        s.point
+            .iter_mut()
+            .zip(&problem.q)
+            .for_each(|(r, q)| *r = -q);
+        band.solve(&mut s.point);
+        if s.point.iter().any(|r| !r.is_finite()) {
+            s.point.fill(0.0);
+            s.factored = false;
+            return false;
+        }
+        true
     }
 }

@@ -5,6 +5,8 @@
 //! nothing and keeping them allocates nothing. They describe the work, not the answer: the
 //! plan is the same whether or not anyone reads them.
 
+pub use crate::active::NoCertificate;
+
 /// The stage that produced a plan.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum SolvePath {
@@ -51,6 +53,12 @@ pub struct SolveStats {
     pub active_set_steps: u32,
     /// Plan-Z cones active at the certified optimum when there is one, else 0.
     pub active_cones: u32,
+    /// Members of the working set guessed from the previous plan of the same family (0 for
+    /// a cold start).
+    pub warm_members: u32,
+    /// Why the active-set solve found no certificate, when it ran and found none (or did
+    /// not apply); `None` when it certified the plan or the plan needed no solve.
+    pub uncertified: Option<NoCertificate>,
     /// clarabel solves in screening rounds (the rows far from their bound at the reference
     /// point left out), every round counted.
     pub screening_rounds: u32,

@@ -29,6 +29,8 @@ pub struct Workspace {
     pub(super) options: SolverOptions,
     /// The statistics of the last successful call.
     pub(super) stats: Option<SolveStats>,
+    /// The shared points of the last certified plan (absolute), for the warm start.
+    pub(super) shared: Vec<f64>,
 }
 
 // A workspace moves to the thread that runs an episode.
@@ -76,6 +78,14 @@ impl Workspace {
     /// Number of solvers currently cached.
     pub fn cached_solvers(&self) -> usize {
         self.cache.solvers()
+    }
+
+    /// Forgets the working sets remembered for warm starts: the next plan starts its
+    /// active-set solve cold. A warm start changes only how fast the optimum is found, not
+    /// which point is returned (see `crate::active`); an episode that forgets them when it
+    /// starts depends on nothing an earlier episode left behind.
+    pub fn forget_working_sets(&mut self) {
+        self.active.forget();
     }
 
     /// The statistics of the last [`plan`](crate::plan) call: `None` before the first call
