@@ -1,7 +1,8 @@
 //! Replan latency: times 5000 replans of the benchmark scene (n = 60, P = 2, ts = 0.1 s, one
 //! uncertain and one confirmed object; `benches/common/mod.rs`) for plans A, B and C, with a
 //! persistent workspace and with a fresh one per call, each with the default solve and with
-//! clarabel's interior-point method only, and prints p50/p99 in µs.
+//! clarabel's interior-point method only, and prints p50/p99 in µs with the last replan's
+//! active-set steps, warm-started members and active cones.
 //!
 //! `cargo run --release -p phantasis-planner --example latency [REPLANS] [POLICIES] [MODES]`:
 //! REPLANS defaults to 5000, POLICIES are letters (default `CAB`), MODES is a comma-separated
@@ -37,8 +38,17 @@ fn main() {
     let modes: Vec<&str> = modes.split(',').collect();
     println!("replans per row: {replans}");
     println!(
-        "{:<6} {:<14} {:>8} {:>8} {:>8} {:>6} {:>8}",
-        "policy", "workspace", "p50_us", "p99_us", "max_us", "iters", "status"
+        "{:<6} {:<14} {:>8} {:>8} {:>8} {:>6} {:>8} {:>6} {:>6} {:>6}",
+        "policy",
+        "workspace",
+        "p50_us",
+        "p99_us",
+        "max_us",
+        "iters",
+        "status",
+        "steps",
+        "warm",
+        "cones"
     );
     for &policy in &policies {
         for &mode in &modes {
@@ -56,6 +66,7 @@ fn main() {
             let mut times = Vec::with_capacity(replans);
             let mut iterations = 0;
             let mut status = String::new();
+            let mut stats = phantasis_planner::SolveStats::default();
             for k in 0..replans {
                 let request = common::scene(policy, k);
                 if !persistent {
@@ -66,17 +77,21 @@ fn main() {
                 times.push(start.elapsed().as_secs_f64() * 1e6);
                 iterations = result.iterations;
                 status = result.status;
+                stats = ws.last_stats().copied().unwrap_or_default();
             }
             times.sort_by(f64::total_cmp);
             println!(
-                "{:<6} {:<14} {:>8.1} {:>8.1} {:>8.1} {:>6} {:>8}",
+                "{:<6} {:<14} {:>8.1} {:>8.1} {:>8.1} {:>6} {:>8} {:>6} {:>6} {:>6}",
                 policy.as_str(),
                 mode,
                 percentile(&times, 0.5),
                 percentile(&times, 0.99),
                 times[times.len() - 1],
                 iterations,
-                status
+                status,
+                stats.active_set_steps,
+                stats.warm_members,
+                stats.active_cones
             );
         }
     }

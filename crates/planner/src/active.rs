@@ -19,11 +19,12 @@
 //! H = P + Σ_c 2 μ_c ∇u_c ∇u_cᵀ,   q̃ = q - Σ_c 2 μ_c (∇u_cᵀx̄) ∇u_c
 //! ```
 //!
-//! with H's banded Cholesky factorization ([`crate::band`]: a cone's `∇u` spans two
-//! neighbouring points, so H keeps P's band) and the multipliers from the Schur complement
+//! with P's banded Cholesky factorization ([`crate::band`]), `H⁻¹` by the Woodbury identity
+//! (the cones' curvature is of rank one each), and the multipliers from the Schur complement
 //! `S = E H⁻¹ Eᵀ` of the k equality rows E, every row of E sparse (a row's terms, a cone's
-//! `∇G`); with only rows H = P and it is one exact solve, with `P⁻¹ a_r` kept for the rows
-//! that entered the working set. Every row is a linear function of at most four variables,
+//! `∇G`); with only rows H = P and it is one exact solve. `P⁻¹` of every row's and cone
+//! part's gradient is solved once per solve, when it enters the working set, and kept: a
+//! step costs the Schur complement, not new factorizations. Every row is a linear function of at most four variables,
 //! whatever it expresses: the solve knows rows only by their terms and bounds.
 //!
 //! The outer loop drops the member with the most negative multiplier, else adds the most
@@ -42,9 +43,10 @@
 //! shifted by the pinned steps). A guess that is right costs one solve; a wrong one is
 //! corrected by the same loop (or dropped, when it is dependent). The answer does not depend
 //! on the guess: the working set is kept sorted, a working set with rows only has one exact
-//! solve, and Newton's method on a working set with cones always starts from the
-//! unconstrained minimizer with zero multipliers, so the returned point is a function of the
-//! final working set alone, which the certificate makes the optimal one.
+//! solve, and the final working set with cones is solved once more by Newton's method from
+//! the unconstrained minimizer with zero multipliers (during the search Newton continues from
+//! the current point), so the returned point is a function of the final working set alone,
+//! which the certificate makes the optimal one.
 
 use crate::band::Band;
 use crate::constraints::{Constraints, Kind};
@@ -58,6 +60,10 @@ const BATCH: usize = 8;
 
 /// Newton iterations per working set.
 const NEWTON_STEPS: usize = 12;
+
+/// Newton's method has converged when its step is below this, relative to the point's size
+/// (with every working cone active).
+const NEWTON_TOL: f64 = 1e-7;
 
 /// A row or cone counts as satisfied when it exceeds its bound by at most this, relative to
 /// the magnitude of its terms (a thousandth of the acceptance tolerance).
@@ -230,18 +236,35 @@ pub(crate) struct ActiveSet {
     /// The Schur complement and its Cholesky factor (`k × k`), and the multipliers.
     schur: Vec<f64>,
     nu: Vec<f64>,
-    /// `P⁻¹ a_r` of the rows met so far in this solve: the slot of each row and the data.
+    /// `P⁻¹ ∇f` of the rows and cone parts met so far in this solve: the slot of each
+    /// (rows, then three per cone) and the data.
     cache_slot: Vec<u32>,
     cache: Vec<f64>,
-    /// H with the curvature of the working cones.
-    h: Option<Band>,
+    /// The working cones with μ > 0 and their `2μ`, the Woodbury matrix `M` (factored) and
+    /// its right-hand side.
+    curved: Vec<(usize, f64)>,
+    woodbury: Vec<f64>,
+    t: Vec<f64>,
     xh: Vec<f64>,
     grad: Vec<f64>,
+    /// The point and multipliers before the final Newton solve.
+    last_x: Vec<f64>,
+    last_mult: Vec<f64>,
     /// The violated rows and cones of a step, with their relative excess.
     candidates: Vec<(Member, f64)>,
     /// Remembered working sets.
     memories: Vec<Memory>,
     clock: u64,
+}
+
+/// Where Newton's method on a working set starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Start {
+    /// From the current point and multipliers (0 for new members): the search.
+    Path,
+    /// From the unconstrained minimizer with zero multipliers: the returned point, a
+    /// function of the working set alone.
+    Canonical,
 }
 
 /// No cached `P⁻¹ a_r`.
@@ -268,9 +291,11 @@ impl ActiveSet {
         self.in_cones.clear();
         self.in_cones.resize(cons.cones.len(), false);
         self.cache_slot.clear();
-        self.cache_slot.resize(cons.rows.len(), UNCACHED);
+        self.cache_slot
+            .resize(cons.rows.len() + 3 * cons.cones.len(), UNCACHED);
         self.cache.clear();
         self.work.clear();
+        self.mult.clear();
         self.batch.clear();
         let mut warm = !self.guess.is_empty();
         for k in 0..self.guess.len() {
@@ -279,13 +304,15 @@ impl ActiveSet {
         }
         self.guess.clear();
         for step in 0..=MAX_STEPS {
-            if let Err(fail) = self.newton(p, obj, cons, x) {
+            if let Err(fail) = self.newton(p, obj, cons, x, Start::Path) {
                 if warm {
                     // A guess that does not solve: start cold.
                     warm = false;
                     while let Some(m) = self.work.pop() {
                         self.mark(m, false);
                     }
+                    self.mult.clear();
+                    x.copy_from_slice(obj.x0);
                     continue;
                 }
                 // A batch that made the working set dependent: keep its most violated member.
@@ -300,23 +327,30 @@ impl ActiveSet {
                 continue;
             }
             warm = false;
+            // Every member with a negative multiplier leaves at once.
             let largest = self.mult.iter().fold(1.0_f64, |m, l| m.max(l.abs()));
-            let negative = self
-                .mult
-                .iter()
-                .enumerate()
-                .filter(|(_, &l)| l < -DUAL_TOL * largest)
-                .min_by(|a, b| a.1.total_cmp(b.1))
-                .map(|(j, _)| j);
-            if let Some(j) = negative {
-                let m = self.work[j];
-                self.remove(m);
+            let before = self.work.len();
+            let mut j = 0;
+            while j < self.work.len() {
+                if self.mult[j] < -DUAL_TOL * largest {
+                    let m = self.work[j];
+                    self.remove(m);
+                } else {
+                    j += 1;
+                }
+            }
+            if self.work.len() < before {
                 self.batch.clear();
                 continue;
             }
             self.candidates.clear();
             for (r, row) in cons.rows.iter().enumerate() {
                 if self.in_rows[r] {
+                    continue;
+                }
+                // The scale only matters for a row beyond its bound.
+                let over = row.lin.eval(x) - row.upper;
+                if over <= 0.0 {
                     continue;
                 }
                 let (excess, scale) = row.excess(x);
@@ -338,7 +372,22 @@ impl ActiveSet {
                 }
             }
             if self.candidates.is_empty() {
-                return if self.members_active(cons, x) && self.stationary(obj, cons, x) {
+                // The point of the final working set alone: with cones, Newton once more from
+                // the unconstrained minimizer (with rows only the last solve was that point).
+                if self.active_cones() > 0 {
+                    self.last_x.clear();
+                    self.last_x.extend_from_slice(x);
+                    self.last_mult.clear();
+                    self.last_mult.extend_from_slice(&self.mult);
+                    if self.newton(p, obj, cons, x, Start::Canonical).is_err()
+                        || !self.certified(obj, cons, x)
+                    {
+                        x.copy_from_slice(&self.last_x);
+                        self.mult.clear();
+                        self.mult.extend_from_slice(&self.last_mult);
+                    }
+                }
+                return if self.certified(obj, cons, x) {
                     Ok(step)
                 } else {
                     Err(NoCertificate::Kkt)
@@ -374,6 +423,7 @@ impl ActiveSet {
     fn insert(&mut self, m: Member) {
         if let Err(at) = self.work.binary_search(&m) {
             self.work.insert(at, m);
+            self.mult.insert(at.min(self.mult.len()), 0.0);
             self.mark(m, true);
         }
     }
@@ -382,8 +432,31 @@ impl ActiveSet {
     fn remove(&mut self, m: Member) {
         if let Ok(at) = self.work.binary_search(&m) {
             self.work.remove(at);
+            if at < self.mult.len() {
+                self.mult.remove(at);
+            }
             self.mark(m, false);
         }
+    }
+
+    /// The KKT certificate at `x`: every row and cone satisfied, every multiplier
+    /// nonnegative, every member active, stationarity.
+    fn certified(&mut self, obj: &Objective<'_>, cons: &Constraints, x: &[f64]) -> bool {
+        let largest = self.mult.iter().fold(1.0_f64, |m, l| m.max(l.abs()));
+        let feasible = cons.rows.iter().all(|row| {
+            let over = row.lin.eval(x) - row.upper;
+            over <= 0.0 || {
+                let (excess, scale) = row.excess(x);
+                excess / scale <= FEAS_TOL
+            }
+        }) && cons.cones.iter().all(|cone| {
+            let (g, scale) = cone_value(&cone.parts, x);
+            cone.parts[0].eval(x) >= 0.0 && g / (1.0 + scale) <= FEAS_TOL
+        });
+        feasible
+            && self.mult.iter().all(|&l| l >= -DUAL_TOL * largest)
+            && self.members_active(cons, x)
+            && self.stationary(obj, cons, x)
     }
 
     /// Every member of the working set holds as an equality (to [`FEAS_TOL`]).
@@ -408,117 +481,138 @@ impl ActiveSet {
             .count()
     }
 
-    /// `P⁻¹ a_r` of row r into `out`, from the cache or solved and cached.
-    fn row_solve(&mut self, p: &mut Band, r: usize, e: &Sparse, out: &mut [f64]) {
-        let nvar = out.len();
-        let slot = self.cache_slot[r];
+    /// The cache slot of `P⁻¹ ∇f` for a row or a cone part, solved on first use: rows by
+    /// index, a cone's parts `(t, u, w)` after every row.
+    fn gradient_slot(&mut self, p: &mut Band, key: usize, lin: &Lin, nvar: usize) -> usize {
+        let slot = self.cache_slot[key];
         if slot != UNCACHED {
-            let at = slot as usize * nvar;
-            out.copy_from_slice(&self.cache[at..at + nvar]);
-            return;
+            return slot as usize;
         }
-        out.fill(0.0);
-        for k in 0..e.len {
-            out[e.cols[k]] += e.coefs[k];
+        let at = self.cache.len();
+        self.cache.resize(at + nvar, 0.0);
+        let out = &mut self.cache[at..at + nvar];
+        for (c, a) in lin.terms() {
+            out[c] += a;
         }
         p.solve(out);
-        self.cache_slot[r] = u32::try_from(self.cache.len() / nvar).unwrap_or(UNCACHED);
-        self.cache.extend_from_slice(out);
+        let slot = at / nvar;
+        self.cache_slot[key] = u32::try_from(slot).unwrap_or(UNCACHED);
+        slot
+    }
+
+    /// `P⁻¹` of the variable part of a row or cone part (see [`Self::gradient_slot`]).
+    fn gradient(&self, slot: usize, nvar: usize) -> &[f64] {
+        &self.cache[slot * nvar..(slot + 1) * nvar]
     }
 
     /// Newton's method on the working set (see the module docs); leaves the point in `x`
-    /// and the multipliers in `self.mult`.
+    /// and the multipliers in `self.mult`. `H⁻¹ = P⁻¹ - P⁻¹U (D⁻¹ + UᵀP⁻¹U)⁻¹ UᵀP⁻¹` by the
+    /// Woodbury identity, U the `∇u` of the cones with `μ > 0` and `D = diag(2μ)`, so every
+    /// solve is one with P of a row's or a cone part's gradient, kept for the whole solve.
     fn newton(
         &mut self,
         p: &mut Band,
         obj: &Objective<'_>,
         cons: &Constraints,
         x: &mut [f64],
+        start: Start,
     ) -> Result<(), NoCertificate> {
         let nvar = x.len();
         let k = self.work.len();
+        let rows = cons.rows.len();
         let linear = self.work.iter().all(|m| matches!(m, Member::Row(_)));
-        self.mult.clear();
+        if start == Start::Canonical || linear {
+            self.mult.clear();
+            x.copy_from_slice(obj.x0);
+        }
         self.mult.resize(k, 0.0);
-        x.copy_from_slice(obj.x0);
         self.z.resize(k * nvar, 0.0);
         self.xh.resize(nvar, 0.0);
-        if self.h.as_ref().is_none_or(|h| h.layout != p.layout) {
-            self.h = Some(p.clone());
+        // The cached solves of every member's gradients.
+        for j in 0..k {
+            match self.work[j] {
+                Member::Row(r) => {
+                    self.gradient_slot(p, r, &cons.rows[r].lin, nvar);
+                }
+                Member::Cone(c) => {
+                    for (part, lin) in cons.cones[c].parts.iter().enumerate() {
+                        self.gradient_slot(p, rows + 3 * c + part, lin, nvar);
+                    }
+                }
+            }
         }
         let mut z = std::mem::take(&mut self.z);
         let mut xh = std::mem::take(&mut self.xh);
         let result = (|| {
             for _ in 0..NEWTON_STEPS {
-                // H: P with the curvature of the working cones with μ > 0.
-                let curved = self
-                    .work
-                    .iter()
-                    .zip(&self.mult)
-                    .any(|(m, &mu)| matches!(m, Member::Cone(_)) && mu > 0.0);
+                // The curvature of the working cones with μ > 0, and M = D⁻¹ + UᵀP⁻¹U.
+                self.curved.clear();
+                for (m, &mu) in self.work.iter().zip(&self.mult) {
+                    if let (Member::Cone(c), true) = (*m, mu > 0.0) {
+                        self.curved.push((c, 2.0 * mu));
+                    }
+                }
+                let r = self.curved.len();
+                self.woodbury.clear();
+                self.woodbury.resize(r * r, 0.0);
+                for a in 0..r {
+                    let (ca, coef) = self.curved[a];
+                    let ua = &cons.cones[ca].parts[1];
+                    for b in 0..r {
+                        let cb = self.curved[b].0;
+                        let pub_ = self.gradient(self.cache_slot[rows + 3 * cb + 1] as usize, nvar);
+                        self.woodbury[a * r + b] = ua.eval(pub_) - ua.constant;
+                    }
+                    self.woodbury[a * r + a] += 1.0 / coef;
+                }
+                for a in 0..r {
+                    for b in 0..a {
+                        let m = 0.5 * (self.woodbury[a * r + b] + self.woodbury[b * r + a]);
+                        self.woodbury[a * r + b] = m;
+                        self.woodbury[b * r + a] = m;
+                    }
+                }
+                if !cholesky_factor(&mut self.woodbury, r) {
+                    return Err(NoCertificate::Newton);
+                }
+                // q̃ = q - Σ 2μ (∇uᵀx̄) ∇u, and x_H = -H⁻¹ q̃.
                 xh.copy_from_slice(obj.q);
-                if curved {
-                    let h = self.h.as_mut().ok_or(NoCertificate::NotApplicable)?;
-                    h.load(obj.values);
-                    for (m, &mu) in self.work.iter().zip(&self.mult) {
-                        if let (Member::Cone(c), true) = (*m, mu > 0.0) {
-                            let u = &cons.cones[c].parts[1];
-                            let (cols, coefs) = (&u.cols[..u.len], &u.coefs[..u.len]);
-                            if !h.add_outer(cols, coefs, 2.0 * mu) {
-                                return Err(NoCertificate::NotApplicable);
-                            }
-                            // q̃ = q - 2μ (∇uᵀx̄) ∇u.
-                            let s = 2.0 * mu * (u.eval(x) - u.constant);
-                            for (c, a) in u.terms() {
-                                xh[c] -= s * a;
-                            }
-                        }
-                    }
-                    if !h.factor() {
-                        return Err(NoCertificate::Newton);
+                for &(c, coef) in &self.curved {
+                    let u = &cons.cones[c].parts[1];
+                    let s = coef * (u.eval(x) - u.constant);
+                    for (col, a) in u.terms() {
+                        xh[col] -= s * a;
                     }
                 }
-                // x_H = -H⁻¹ q̃.
-                if curved {
-                    self.h.as_mut().ok_or(NoCertificate::NotApplicable)?.solve(&mut xh);
-                } else {
-                    p.solve(&mut xh);
-                }
+                p.solve(&mut xh);
+                self.correct(cons, rows, nvar, &mut xh);
                 xh.iter_mut().for_each(|v| *v = -*v);
                 // The equality rows and H⁻¹ e of each.
                 self.eq.clear();
                 self.rhs.clear();
                 for j in 0..k {
+                    let zj = &mut z[j * nvar..(j + 1) * nvar];
                     let (e, f) = match self.work[j] {
-                        Member::Row(r) => {
-                            let row = &cons.rows[r];
-                            (Sparse::of(&row.lin), row.upper - row.lin.constant)
+                        Member::Row(row) => {
+                            let row_ = &cons.rows[row];
+                            zj.copy_from_slice(self.gradient(self.cache_slot[row] as usize, nvar));
+                            (Sparse::of(&row_.lin), row_.upper - row_.lin.constant)
                         }
                         Member::Cone(c) => {
                             let parts = &cons.cones[c].parts;
                             let mut e = Sparse::EMPTY;
-                            for (part, sign) in parts.iter().zip([-2.0, 2.0, 2.0]) {
-                                e.add(part, sign * part.eval(x));
+                            zj.fill(0.0);
+                            for (part, (lin, sign)) in parts.iter().zip([-2.0, 2.0, 2.0]).enumerate() {
+                                let scale = sign * lin.eval(x);
+                                e.add(lin, scale);
+                                let g = self.gradient(self.cache_slot[rows + 3 * c + part] as usize, nvar);
+                                zj.iter_mut().zip(g).for_each(|(z, g)| *z += scale * g);
                             }
                             let f = e.dot(x) - cone_value(parts, x).0;
                             (e, f)
                         }
                     };
-                    let zj = &mut z[j * nvar..(j + 1) * nvar];
-                    match (self.work[j], curved) {
-                        (Member::Row(r), false) => self.row_solve(p, r, &e, zj),
-                        _ => {
-                            zj.fill(0.0);
-                            for t in 0..e.len {
-                                zj[e.cols[t]] += e.coefs[t];
-                            }
-                            if curved {
-                                self.h.as_mut().ok_or(NoCertificate::NotApplicable)?.solve(zj);
-                            } else {
-                                p.solve(zj);
-                            }
-                        }
-                    }
+                    self.correct(cons, rows, nvar, zj);
                     self.eq.push(e);
                     self.rhs.push(f);
                 }
@@ -534,9 +628,10 @@ impl ActiveSet {
                     }
                     self.nu.push(self.eq[j].dot(&xh) - self.rhs[j]);
                 }
-                if !cholesky_solve(&mut self.schur, &mut self.nu, k) {
+                if !cholesky_factor(&mut self.schur, k) {
                     return Err(NoCertificate::Dependent);
                 }
+                cholesky_solve(&self.schur, &mut self.nu, k);
                 for (l, &nu) in self.nu.iter().enumerate() {
                     for (v, zl) in xh.iter_mut().zip(&z[l * nvar..(l + 1) * nvar]) {
                         *v -= nu * zl;
@@ -555,7 +650,10 @@ impl ActiveSet {
                 if linear {
                     return Ok(());
                 }
-                if moved <= 1e-10 * size {
+                // Converged: the cones hold and the step is below the accuracy of the solve
+                // (P's conditioning leaves steps of about 1e-9 of the size); the certificate
+                // checks the point itself.
+                if moved <= NEWTON_TOL * size {
                     let active_hold = self.work.iter().all(|m| match *m {
                         Member::Row(_) => true,
                         Member::Cone(c) => {
@@ -573,6 +671,26 @@ impl ActiveSet {
         self.z = z;
         self.xh = xh;
         result
+    }
+
+    /// `y ← y - P⁻¹U M⁻¹ Uᵀ y` with the factored `M` of the current Newton iteration: turns
+    /// `P⁻¹ v` into `H⁻¹ v`.
+    fn correct(&mut self, cons: &Constraints, rows: usize, nvar: usize, y: &mut [f64]) {
+        let r = self.curved.len();
+        if r == 0 {
+            return;
+        }
+        self.t.clear();
+        for &(c, _) in &self.curved {
+            let u = &cons.cones[c].parts[1];
+            self.t.push(u.eval(y) - u.constant);
+        }
+        cholesky_solve(&self.woodbury, &mut self.t, r);
+        for (a, &(c, _)) in self.curved.iter().enumerate() {
+            let g = &self.cache[self.cache_slot[rows + 3 * c + 1] as usize * nvar..][..nvar];
+            let ta = self.t[a];
+            y.iter_mut().zip(g).for_each(|(y, g)| *y -= ta * g);
+        }
     }
 
     /// The stationarity certificate at `x` with the working set's multipliers.
@@ -696,10 +814,9 @@ impl ActiveSet {
     }
 }
 
-/// Solves `S y = b` in place for a symmetric positive definite `k × k` matrix `s`
-/// (row-major, overwritten by its Cholesky factor); false when it is not numerically
-/// positive definite.
-fn cholesky_solve(s: &mut [f64], b: &mut [f64], k: usize) -> bool {
+/// Factors a symmetric positive definite `k × k` matrix `s` (row-major) in place into its
+/// Cholesky factor L (lower triangle); false when it is not numerically positive definite.
+fn cholesky_factor(s: &mut [f64], k: usize) -> bool {
     for j in 0..k {
         for i in 0..=j {
             let mut sum = s[j * k + i];
@@ -716,6 +833,11 @@ fn cholesky_solve(s: &mut [f64], b: &mut [f64], k: usize) -> bool {
             }
         }
     }
+    true
+}
+
+/// Solves `L Lᵀ y = b` in place with the factor of [`cholesky_factor`].
+fn cholesky_solve(s: &[f64], b: &mut [f64], k: usize) {
     for j in 0..k {
         let mut sum = b[j];
         for l in 0..j {
@@ -730,5 +852,4 @@ fn cholesky_solve(s: &mut [f64], b: &mut [f64], k: usize) -> bool {
         }
         b[j] = sum / s[j * k + j];
     }
-    true
 }

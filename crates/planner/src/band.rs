@@ -12,7 +12,7 @@
 //! for P = 2, 3 for one branch), and its Cholesky factor `L Lᵀ` has no fill outside the band:
 //! factoring costs `O(n w²)` and a solve `O(n w)`, with no symbolic analysis beyond the order.
 //! The bandwidth is computed from the sparsity pattern, so any pattern is factored correctly
-//! (a wider one only costs more); entries added outside the band are refused.
+//! (a wider one only costs more).
 //!
 //! The factorization is refreshed in place (numeric only): the order, the band and the map
 //! from the pattern's entries to band slots are kept while the layout stays the same, and no
@@ -109,26 +109,6 @@ impl Band {
         }
     }
 
-    /// Adds `scale · g gᵀ` for the sparse vector `g = Σ coefs[k] e_{cols[k]}`; false (and
-    /// nothing added) when an entry falls outside the band.
-    pub fn add_outer(&mut self, cols: &[usize], coefs: &[f64], scale: f64) -> bool {
-        for &a in cols {
-            for &b in cols {
-                if self.slot(a, b).is_none() {
-                    return false;
-                }
-            }
-        }
-        for (x, (&a, &ga)) in cols.iter().zip(coefs).enumerate() {
-            for (&b, &gb) in cols[x..].iter().zip(&coefs[x..]) {
-                if let Some(slot) = self.slot(a, b) {
-                    self.l[slot] += scale * ga * gb;
-                }
-            }
-        }
-        true
-    }
-
     /// Adds `value` to every diagonal entry.
     pub fn shift_diagonal(&mut self, value: f64) {
         let w = self.w;
@@ -147,24 +127,23 @@ impl Band {
         }
         for j in 0..n {
             let lo_j = j.saturating_sub(w);
-            let row_j = j * stride + w - j;
+            // Row j holds column k at offset k + w - j of its stride.
+            let (done, rest) = self.l.split_at_mut(j * stride);
+            let row_j = &mut rest[..stride];
             for i in lo_j..j {
-                let row_i = i * stride + w - i;
                 let lo = lo_j.max(i.saturating_sub(w));
-                let mut s = self.l[row_j + i];
-                for k in lo..i {
-                    s -= self.l[row_j + k] * self.l[row_i + k];
-                }
-                self.l[row_j + i] = s / self.l[row_i + i];
+                let row_i = &done[i * stride..(i + 1) * stride];
+                let a = &row_j[lo + w - j..i + w - j];
+                let b = &row_i[lo + w - i..w];
+                let dot: f64 = a.iter().zip(b).map(|(x, y)| x * y).sum();
+                row_j[i + w - j] = (row_j[i + w - j] - dot) / row_i[w];
             }
-            let mut d = self.l[row_j + j];
-            for k in lo_j..j {
-                d -= self.l[row_j + k] * self.l[row_j + k];
-            }
+            let off = &row_j[lo_j + w - j..w];
+            let d = row_j[w] - off.iter().map(|x| x * x).sum::<f64>();
             if !(d > PIVOT_TOL * self.diag[j].abs()) || !d.is_finite() {
                 return false;
             }
-            self.l[row_j + j] = d.sqrt();
+            row_j[w] = d.sqrt();
         }
         true
     }
@@ -173,27 +152,31 @@ impl Band {
     pub fn solve(&mut self, x: &mut [f64]) {
         let (n, w) = (self.n, self.w);
         let stride = w + 1;
-        for (c, &v) in x.iter().enumerate() {
-            self.tmp[self.pos[c]] = v;
+        for (&p, &v) in self.pos.iter().zip(x.iter()) {
+            self.tmp[p] = v;
         }
         let y = &mut self.tmp;
         for j in 0..n {
-            let row_j = j * stride + w - j;
-            let mut s = y[j];
-            for k in j.saturating_sub(w)..j {
-                s -= self.l[row_j + k] * y[k];
-            }
-            y[j] = s / self.l[row_j + j];
+            let lo = j.saturating_sub(w);
+            let row = &self.l[j * stride..(j + 1) * stride];
+            let dot: f64 = row[lo + w - j..w]
+                .iter()
+                .zip(&y[lo..j])
+                .map(|(a, b)| a * b)
+                .sum();
+            y[j] = (y[j] - dot) / row[w];
         }
         for j in (0..n).rev() {
+            let hi = (j + w + 1).min(n);
+            // L[i][j] for i = j+1..hi sits at i·stride + w - i + j = j + w + i·w.
             let mut s = y[j];
-            for i in j + 1..(j + w + 1).min(n) {
-                s -= self.l[i * stride + w - i + j] * y[i];
+            for (i, &yi) in (j + 1..hi).zip(&y[j + 1..hi]) {
+                s -= self.l[j + w + i * w] * yi;
             }
             y[j] = s / self.l[j * stride + w];
         }
-        for (c, v) in x.iter_mut().enumerate() {
-            *v = self.tmp[self.pos[c]];
+        for (&p, v) in self.pos.iter().zip(x.iter_mut()) {
+            *v = self.tmp[p];
         }
     }
 
@@ -270,10 +253,6 @@ mod tests {
             for (u, v) in x.iter().zip(&y) {
                 assert!((u - v).abs() < 1e-12, "{u} vs {v}");
             }
-            // A rank-one term on neighbouring points stays in the band; one on the first
-            // and the last column does not, and changes nothing.
-            assert!(band.add_outer(&[pin - 1, pin], &[1.0, -1.0], 2.0));
-            assert!(!band.add_outer(&[0, m - 1], &[1.0, -1.0], 2.0));
         }
     }
 

@@ -129,11 +129,10 @@ fn cone_relaxation(cone: &Cone, x: &[f64]) -> Option<f64> {
 impl Row {
     /// `lin(x) - upper` (positive when violated) and the scale of its relative tolerance,
     /// `1 + |terms of lin at x| + |upper|`.
+    #[inline]
     pub fn excess(&self, x: &[f64]) -> (f64, f64) {
-        (
-            self.lin.eval(x) - self.upper,
-            1.0 + self.lin.magnitude(x) + self.upper.abs(),
-        )
+        let (value, size) = self.lin.value_and_magnitude(x);
+        (value - self.upper, 1.0 + size + self.upper.abs())
     }
 }
 
@@ -385,6 +384,11 @@ impl Constraints {
         names: &'a [&'a str],
     ) -> impl Iterator<Item = (Option<Kind>, f64, String)> + 'a {
         let rows = self.rows.iter().filter_map(move |row| {
+            // The scale only matters for a row beyond its bound.
+            let over = row.lin.eval(x) - row.upper;
+            if over <= 0.0 {
+                return None;
+            }
             let (excess, scale) = row.excess(x);
             (excess.is_nan() || excess > CHECK_TOL * scale).then(|| {
                 let (branch, i) = row.at;

@@ -150,10 +150,49 @@ impl Pattern {
     }
 }
 
+/// Where each residual's products land in P's values: per residual, the slot of every pair
+/// `(a, b)`, `a <= b`, of its terms, in the order of [`assemble`]'s loops. Residuals are a
+/// function of the layout (`residuals` emits the same stencils in the same order for every
+/// replan of one layout), so the slots are computed once per layout and residual count.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Slots {
+    layout: Option<Layout>,
+    count: usize,
+    slots: Vec<[u32; 10]>,
+}
+
+impl Slots {
+    /// The slots of `residuals` in `pattern`, recomputed when the layout or the number of
+    /// residuals changed.
+    fn of(&mut self, pattern: &Pattern, residuals: &[Residual]) -> &[[u32; 10]] {
+        if self.layout != Some(pattern.layout) || self.count != residuals.len() {
+            self.layout = Some(pattern.layout);
+            self.count = residuals.len();
+            self.slots.clear();
+            for r in residuals {
+                let lin = &r.lin;
+                let mut slots = [0u32; 10];
+                let mut k = 0;
+                for a in 0..lin.len {
+                    for b in a..lin.len {
+                        let (ca, cb) = (lin.cols[a], lin.cols[b]);
+                        let index = pattern.index(ca.min(cb), ca.max(cb));
+                        slots[k] = u32::try_from(index).unwrap_or(u32::MAX);
+                        k += 1;
+                    }
+                }
+                self.slots.push(slots);
+            }
+        }
+        &self.slots
+    }
+}
+
 /// Fills `nzval` and `q` (resized) with `P = 2 Σ w g gᵀ` (upper triangle) and `q = 2 Σ w e g`.
 pub(crate) fn assemble(
     pattern: &Pattern,
     residuals: &[Residual],
+    slots: &mut Slots,
     nzval: &mut Vec<f64>,
     q: &mut Vec<f64>,
 ) {
@@ -161,14 +200,18 @@ pub(crate) fn assemble(
     nzval.resize(pattern.nnz(), 0.0);
     q.clear();
     q.resize(pattern.layout.nvar(), 0.0);
-    for r in residuals {
+    let slots = slots.of(pattern, residuals);
+    for (r, slots) in residuals.iter().zip(slots) {
         let lin = &r.lin;
+        let w2 = 2.0 * r.weight;
+        let mut k = 0;
         for a in 0..lin.len {
             let (ca, ga) = (lin.cols[a], lin.coefs[a]);
-            q[ca] += 2.0 * r.weight * lin.constant * ga;
+            q[ca] += w2 * lin.constant * ga;
+            let wa = w2 * ga;
             for b in a..lin.len {
-                let (cb, gb) = (lin.cols[b], lin.coefs[b]);
-                nzval[pattern.index(ca.min(cb), ca.max(cb))] += 2.0 * r.weight * ga * gb;
+                nzval[slots[k] as usize] += wa * lin.coefs[b];
+                k += 1;
             }
         }
     }
@@ -211,7 +254,7 @@ mod tests {
         residuals(layout, &frame, 1, &params, 0.7, &mut res);
         let pattern = Pattern::new(layout);
         let (mut nz, mut q) = (Vec::new(), Vec::new());
-        assemble(&pattern, &res, &mut nz, &mut q);
+        assemble(&pattern, &res, &mut Slots::default(), &mut nz, &mut q);
         // Dense symmetric P from the upper triangle.
         let m = layout.nvar();
         let mut dense = vec![0.0; m * m];

@@ -75,6 +75,7 @@ impl Layout {
     }
 
     /// The column of point i of a branch, `None` for a pinned point.
+    #[inline]
     pub fn col(self, branch: usize, i: usize) -> Option<usize> {
         if i <= self.pin {
             None
@@ -116,6 +117,7 @@ impl Frame {
     }
 
     /// The extrapolation `v_pin · (t_i - t_P)` of a free point, m (relative).
+    #[inline]
     pub fn base(&self, i: usize) -> f64 {
         self.v_pin * (i - self.pin) as f64 * self.ts
     }
@@ -184,6 +186,7 @@ pub(crate) struct Lin {
 impl Lin {
     /// `Σ c · d_i` over `terms = [(i, c)]` of one branch's relative sequence, expressed in
     /// the variables: pinned points and the extrapolation go to the constant.
+    #[inline]
     pub fn new(layout: Layout, frame: &Frame, branch: usize, terms: &[(usize, f64)]) -> Self {
         let mut lin = Lin {
             len: 0,
@@ -222,19 +225,27 @@ impl Lin {
     }
 
     /// Its value at x.
+    #[inline]
     pub fn eval(&self, x: &[f64]) -> f64 {
         self.terms()
             .fold(self.constant, |acc, (col, c)| acc + c * x[col])
     }
 
-    /// Sum of the magnitudes of its parts at x (the scale of a relative tolerance).
-    pub fn magnitude(&self, x: &[f64]) -> f64 {
-        self.terms().fold(self.constant.abs(), |acc, (col, c)| {
-            acc + (c * x[col]).abs()
-        })
+    /// Its value and the sum of the magnitudes of its parts at x, in one pass (the scale of a
+    /// relative tolerance; the value is the same number as [`Lin::eval`]'s).
+    #[inline]
+    pub fn value_and_magnitude(&self, x: &[f64]) -> (f64, f64) {
+        let (mut value, mut size) = (self.constant, self.constant.abs());
+        for (&col, &c) in self.cols[..self.len].iter().zip(&self.coefs[..self.len]) {
+            let term = c * x[col];
+            value += term;
+            size += term.abs();
+        }
+        (value, size)
     }
 
     /// Its (column, coefficient) terms.
+    #[inline]
     pub fn terms(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
         self.cols[..self.len]
             .iter()

@@ -21,7 +21,7 @@ use phantasis_model::{
     Policy, SensorPose, Track, TruthObject, Weighting,
 };
 use phantasis_planner::{binary_entropy, select_alternative, Alternative, Selection};
-use phantasis_planner::{initial_pins, Workspace};
+use phantasis_planner::{initial_pins, SolveStats, Workspace};
 use phantasis_scenario::Instance;
 use phantasis_sensor::{
     hypothetical_objects, lane_state, predict_objects, Detector, EgoOnPath, IntentionFilter, Scene,
@@ -416,13 +416,13 @@ fn replan(input: ReplanInput<'_>) -> Result<PlanRecord, RunError> {
             .filter(|(_, o)| o.kind == ObjectKind::Tracked)
             .find_map(|(k, o)| filter.p_go(o.id).map(|p| (k, p)))
     });
-    let (request, result) = match (crossing, &input.instance.intention) {
+    let (request, (result, solve)) = match (crossing, &input.instance.intention) {
         (Some((k, p_go)), Some(settings)) => {
             plan_with_intention(request, k, p_go, settings, input.workspace)?
         }
         _ => {
-            let result = phantasis_planner::plan(&request, input.workspace)?;
-            (request, result)
+            let planned = plan_with_stats(&request, input.workspace)?;
+            (request, planned)
         }
     };
     Ok(PlanRecord {
@@ -431,9 +431,20 @@ fn replan(input: ReplanInput<'_>) -> Result<PlanRecord, RunError> {
         pins_rebuilt,
         objects: request.objects,
         result,
+        solve,
         lanes,
         p_go: crossing.map(|(_, p)| p),
     })
+}
+
+/// One plan and the statistics of its solve.
+fn plan_with_stats(
+    request: &PlanRequest,
+    workspace: &mut Workspace,
+) -> Result<(phantasis_model::PlanResult, SolveStats), RunError> {
+    let result = phantasis_planner::plan(request, workspace)?;
+    let stats = workspace.last_stats().copied().unwrap_or_default();
+    Ok((result, stats))
 }
 
 /// One replan with a crossing vehicle of unknown intention (object `k`, probability `p_go`
@@ -455,8 +466,8 @@ fn plan_with_intention(
     p_go: f64,
     settings: &phantasis_model::IntentionSettings,
     workspace: &mut Workspace,
-) -> Result<(PlanRequest, phantasis_model::PlanResult), RunError> {
-    let plan = |r: &PlanRequest, ws: &mut Workspace| phantasis_planner::plan(r, ws);
+) -> Result<(PlanRequest, (phantasis_model::PlanResult, SolveStats)), RunError> {
+    let plan = plan_with_stats;
     match request.policy {
         Policy::A => {
             request.objects[k].existence = 0.0;
@@ -469,7 +480,9 @@ fn plan_with_intention(
                 yield_.objects[k].existence = 1.0;
                 let pass_result = plan(&pass, workspace)?;
                 let yield_result = plan(&yield_, workspace)?;
-                let cost = |r: &phantasis_model::PlanResult| r.fallback.is_none().then_some(r.cost);
+                let cost = |r: &(phantasis_model::PlanResult, SolveStats)| {
+                    r.0.fallback.is_none().then_some(r.0.cost)
+                };
                 match select_alternative(
                     p_go,
                     settings.h_max_nats,

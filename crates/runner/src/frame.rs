@@ -6,6 +6,7 @@ use phantasis_model::{
     SensorPose, Track,
 };
 use phantasis_sensor::LaneState;
+use phantasis_planner::SolveStats;
 
 /// A real object as it was at one frame.
 #[derive(Debug, Clone, PartialEq)]
@@ -74,6 +75,9 @@ pub struct PlanRecord {
     pub objects: Vec<ObjectPrediction>,
     /// The plan.
     pub result: PlanResult,
+    /// What the planner's stages did for it (which stage decided, the active-set solve's
+    /// work or why it found no certificate): not part of the plan, for the timing records.
+    pub solve: SolveStats,
     /// Each lane crossing the ego path (its id) and its state at this replan: where its
     /// hypothetical object stands, or why it has none (for logs).
     pub lanes: Vec<(u32, LaneState)>,

@@ -40,6 +40,8 @@ pub(super) struct Problem {
     pub risk: Vec<RiskTerm>,
     /// P's values in the pattern.
     pub p_nz: Vec<f64>,
+    /// Where the residuals' products land in `p_nz`.
+    slots: cost::Slots,
     /// q.
     pub q: Vec<f64>,
     /// A (CSC): column pointers, row indices and values.
@@ -102,7 +104,7 @@ impl Problem {
         let Some(pattern) = s.pattern.as_ref() else {
             return;
         };
-        cost::assemble(pattern, &s.residuals, &mut s.p_nz, &mut s.q);
+        cost::assemble(pattern, &s.residuals, &mut s.slots, &mut s.p_nz, &mut s.q);
         if let Some(center) = center {
             risk::convexify(&s.risk, center, pattern, &mut s.p_nz, &mut s.q);
         }
