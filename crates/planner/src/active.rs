@@ -140,8 +140,15 @@ pub(crate) enum Member {
 /// What a member of a working set expresses, to find it again in the next problem.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Key {
-    Row { kind: Kind, branch: usize, index: usize },
-    Cone { kind: Kind, index: usize },
+    Row {
+        kind: Kind,
+        branch: usize,
+        index: usize,
+    },
+    Cone {
+        kind: Kind,
+        index: usize,
+    },
 }
 
 /// A remembered working set: the problem family it belongs to, the shared points of the plan
@@ -217,38 +224,50 @@ fn plan_z_shaped(parts: &[Lin; 3]) -> bool {
 /// calls allocates.
 #[derive(Default)]
 pub(crate) struct ActiveSet {
-    /// The working set, sorted.
+    /// The working set, sorted, and the multipliers in its order (after each solve).
     work: Vec<Member>,
+    mult: Vec<f64>,
     /// Whether each row or cone is in the working set.
     in_rows: Vec<bool>,
     in_cones: Vec<bool>,
-    /// Multipliers of the working set, in its order.
-    mult: Vec<f64>,
-    /// The members added by the last batch, most violated first.
+    /// The working rows in the order of the factor `lead_l`, and their multipliers.
+    lead: Vec<usize>,
+    lead_nu: Vec<f64>,
+    /// The Cholesky factor of `E P⁻¹ Eᵀ` of the working rows (row-major, stride `stride`).
+    lead_l: Vec<f64>,
+    stride: usize,
+    /// Whether `lead_l` was built by appending rows in sorted order only.
+    lead_sorted: bool,
+    /// The working cones, sorted, and their multipliers.
+    cones: Vec<usize>,
+    cone_mu: Vec<f64>,
+    /// The rows and cones added by the last batch, most violated first.
     batch: Vec<Member>,
     /// The guessed working set of a warm start.
     guess: Vec<Member>,
-    /// The equality rows of the current Newton step, in the working set's order.
-    eq: Vec<Sparse>,
-    rhs: Vec<f64>,
-    /// `H⁻¹ e` of each equality row (`k × nvar`).
-    z: Vec<f64>,
-    /// The Schur complement and its Cholesky factor (`k × k`), and the multipliers.
-    schur: Vec<f64>,
-    nu: Vec<f64>,
+    /// The bordering rows of a Newton iteration with cones: sparse rows, `P⁻¹` of each
+    /// (`m × nvar`), the extra diagonal (`1/(2μ)` of a curvature row), right-hand sides.
+    border: Vec<Sparse>,
+    border_z: Vec<f64>,
+    border_d: Vec<f64>,
+    border_f: Vec<f64>,
+    /// `L⁻¹ S_lead,border` (`m × k`) and the factor of the border's Schur block (`m × m`).
+    border_b: Vec<f64>,
+    border_l: Vec<f64>,
+    /// Right-hand sides and solutions.
+    g: Vec<f64>,
+    h: Vec<f64>,
     /// `P⁻¹ ∇f` of the rows and cone parts met so far in this solve: the slot of each
     /// (rows, then three per cone) and the data.
     cache_slot: Vec<u32>,
     cache: Vec<f64>,
-    /// The working cones with μ > 0 and their `2μ`, the Woodbury matrix `M` (factored) and
-    /// its right-hand side.
-    curved: Vec<(usize, f64)>,
-    woodbury: Vec<f64>,
-    t: Vec<f64>,
-    xh: Vec<f64>,
+    /// `x_q`, the point before an update, scratch rows.
+    xq: Vec<f64>,
     grad: Vec<f64>,
-    /// The point and multipliers before the final Newton solve.
+    row: Vec<f64>,
+    /// The point and multipliers before the final solve.
     last_x: Vec<f64>,
+    last_work: Vec<Member>,
     last_mult: Vec<f64>,
     /// The violated rows and cones of a step, with their relative excess.
     candidates: Vec<(Member, f64)>,
@@ -257,7 +276,7 @@ pub(crate) struct ActiveSet {
     clock: u64,
 }
 
-/// Where Newton's method on a working set starts.
+/// Where Newton's method on a working set with cones starts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Start {
     /// From the current point and multipliers (0 for new members): the search.
@@ -269,6 +288,10 @@ enum Start {
 
 /// No cached `P⁻¹ a_r`.
 const UNCACHED: u32 = u32::MAX;
+
+/// A new row whose pivot in the factor of `E P⁻¹ Eᵀ` is below this fraction of its diagonal
+/// entry is linearly dependent on the working rows.
+const DEPENDENT: f64 = 1e-12;
 
 impl ActiveSet {
     /// The optimum into `x` and the number of working-set changes, or why there is no
@@ -284,8 +307,12 @@ impl ActiveSet {
         if !cons.cones.iter().all(|c| plan_z_shaped(&c.parts)) {
             return Err(NoCertificate::NotApplicable);
         }
+        let nvar = obj.x0.len();
         x.clear();
         x.extend_from_slice(obj.x0);
+        // The previous solve's members index its own problem: forget them first.
+        self.lead.clear();
+        self.cones.clear();
         self.in_rows.clear();
         self.in_rows.resize(cons.rows.len(), false);
         self.in_cones.clear();
@@ -294,24 +321,20 @@ impl ActiveSet {
         self.cache_slot
             .resize(cons.rows.len() + 3 * cons.cones.len(), UNCACHED);
         self.cache.clear();
-        self.work.clear();
-        self.mult.clear();
-        self.batch.clear();
+        self.stride = nvar + 3 * cons.cones.len() + 1;
+        self.clear_work();
         let mut warm = !self.guess.is_empty();
         for k in 0..self.guess.len() {
             let m = self.guess[k];
-            self.insert(m);
+            self.add(p, cons, m, nvar);
         }
         self.guess.clear();
         for step in 0..=MAX_STEPS {
-            if let Err(fail) = self.newton(p, obj, cons, x, Start::Path) {
+            if let Err(fail) = self.solve_working(p, obj, cons, x, Start::Path) {
                 if warm {
                     // A guess that does not solve: start cold.
                     warm = false;
-                    while let Some(m) = self.work.pop() {
-                        self.mark(m, false);
-                    }
-                    self.mult.clear();
+                    self.clear_work();
                     x.copy_from_slice(obj.x0);
                     continue;
                 }
@@ -321,7 +344,7 @@ impl ActiveSet {
                 }
                 for k in 1..self.batch.len() {
                     let m = self.batch[k];
-                    self.remove(m);
+                    self.drop_member(m);
                 }
                 self.batch.truncate(1);
                 continue;
@@ -329,17 +352,15 @@ impl ActiveSet {
             warm = false;
             // Every member with a negative multiplier leaves at once.
             let largest = self.mult.iter().fold(1.0_f64, |m, l| m.max(l.abs()));
-            let before = self.work.len();
-            let mut j = 0;
-            while j < self.work.len() {
+            let mut dropped = false;
+            for j in 0..self.work.len() {
                 if self.mult[j] < -DUAL_TOL * largest {
                     let m = self.work[j];
-                    self.remove(m);
-                } else {
-                    j += 1;
+                    self.drop_member(m);
+                    dropped = true;
                 }
             }
-            if self.work.len() < before {
+            if dropped {
                 self.batch.clear();
                 continue;
             }
@@ -372,21 +393,7 @@ impl ActiveSet {
                 }
             }
             if self.candidates.is_empty() {
-                // The point of the final working set alone: with cones, Newton once more from
-                // the unconstrained minimizer (with rows only the last solve was that point).
-                if self.active_cones() > 0 {
-                    self.last_x.clear();
-                    self.last_x.extend_from_slice(x);
-                    self.last_mult.clear();
-                    self.last_mult.extend_from_slice(&self.mult);
-                    if self.newton(p, obj, cons, x, Start::Canonical).is_err()
-                        || !self.certified(obj, cons, x)
-                    {
-                        x.copy_from_slice(&self.last_x);
-                        self.mult.clear();
-                        self.mult.extend_from_slice(&self.last_mult);
-                    }
-                }
+                self.canonical(p, obj, cons, x, nvar);
                 return if self.certified(obj, cons, x) {
                     Ok(step)
                 } else {
@@ -397,45 +404,217 @@ impl ActiveSet {
                 return Err(NoCertificate::Steps);
             }
             // The most violated half of the violated rows and cones (at most BATCH), most
-            // violated first.
+            // violated first; a row dependent on the working rows waits (the first of a
+            // batch that is dependent ends the solve).
             self.candidates
                 .sort_unstable_by(|a, b| b.1.total_cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
-            let added = self.candidates.len().div_ceil(2).min(BATCH);
+            let wanted = self.candidates.len().div_ceil(2).min(BATCH);
             self.batch.clear();
-            for k in 0..added {
+            for k in 0..wanted {
                 let m = self.candidates[k].0;
-                self.batch.push(m);
-                self.insert(m);
+                if self.add(p, cons, m, nvar) {
+                    self.batch.push(m);
+                } else if k == 0 {
+                    return Err(NoCertificate::Dependent);
+                }
             }
         }
         Err(NoCertificate::Steps)
     }
 
-    fn mark(&mut self, m: Member, on: bool) {
+    /// Empties the working set.
+    fn clear_work(&mut self) {
+        for &r in &self.lead {
+            self.in_rows[r] = false;
+        }
+        for &c in &self.cones {
+            self.in_cones[c] = false;
+        }
+        self.lead.clear();
+        self.lead_nu.clear();
+        self.lead_l.clear();
+        self.lead_sorted = true;
+        self.cones.clear();
+        self.cone_mu.clear();
+        self.work.clear();
+        self.mult.clear();
+        self.batch.clear();
+    }
+
+    /// The point of the final working set alone: the factor of its rows built again in
+    /// sorted order and, with cones, Newton's method from the unconstrained minimizer
+    /// (see the module docs); the search's point stays when that does not certify.
+    fn canonical(
+        &mut self,
+        p: &mut Band,
+        obj: &Objective<'_>,
+        cons: &Constraints,
+        x: &mut [f64],
+        nvar: usize,
+    ) {
+        if self.lead_sorted && self.cones.is_empty() {
+            return;
+        }
+        self.last_x.clear();
+        self.last_x.extend_from_slice(x);
+        self.last_work.clear();
+        self.last_work.extend_from_slice(&self.work);
+        self.last_mult.clear();
+        self.last_mult.extend_from_slice(&self.mult);
+        // The working set, sorted: its rows first, then its cones.
+        self.clear_work();
+        let mut ok = true;
+        for k in 0..self.last_work.len() {
+            let m = self.last_work[k];
+            ok &= self.add(p, cons, m, nvar);
+        }
+        if ok
+            && self
+                .solve_working(p, obj, cons, x, Start::Canonical)
+                .is_ok()
+            && self.certified(obj, cons, x)
+        {
+            return;
+        }
+        x.copy_from_slice(&self.last_x);
+        self.work.clear();
+        self.work.extend_from_slice(&self.last_work);
+        self.mult.clear();
+        self.mult.extend_from_slice(&self.last_mult);
+    }
+
+    /// Adds a row or cone to the working set; for a row, extends the factor of
+    /// `E P⁻¹ Eᵀ` by its row. False (nothing added) when the row is linearly dependent on
+    /// the working rows.
+    fn add(&mut self, p: &mut Band, cons: &Constraints, m: Member, nvar: usize) -> bool {
         match m {
-            Member::Row(r) => self.in_rows[r] = on,
-            Member::Cone(c) => self.in_cones[c] = on,
-        }
-    }
-
-    /// Adds a member at its place in the sorted working set (its multiplier comes from
-    /// the next Newton solve).
-    fn insert(&mut self, m: Member) {
-        if let Err(at) = self.work.binary_search(&m) {
-            self.work.insert(at, m);
-            self.mult.insert(at.min(self.mult.len()), 0.0);
-            self.mark(m, true);
-        }
-    }
-
-    /// Removes a member from the working set.
-    fn remove(&mut self, m: Member) {
-        if let Ok(at) = self.work.binary_search(&m) {
-            self.work.remove(at);
-            if at < self.mult.len() {
-                self.mult.remove(at);
+            Member::Cone(c) => {
+                if !self.in_cones[c] {
+                    let at = self.cones.partition_point(|&k| k < c);
+                    self.cones.insert(at, c);
+                    self.cone_mu.insert(at, 0.0);
+                    self.in_cones[c] = true;
+                    for (part, lin) in cons.cones[c].parts.iter().enumerate() {
+                        self.gradient_slot(p, cons.rows.len() + 3 * c + part, lin, nvar);
+                    }
+                }
+                true
             }
-            self.mark(m, false);
+            Member::Row(r) => {
+                if self.in_rows[r] {
+                    return true;
+                }
+                let slot = self.gradient_slot(p, r, &cons.rows[r].lin, nvar);
+                let k = self.lead.len();
+                let st = self.stride;
+                let e = Sparse::of(&cons.rows[r].lin);
+                // The new row of S: e_jᵀ P⁻¹ e_r for the working rows j, and its diagonal.
+                let z = &self.cache[slot * nvar..(slot + 1) * nvar];
+                let diag = e.dot(z);
+                self.row.clear();
+                for j in 0..k {
+                    let ej = Sparse::of(&cons.rows[self.lead[j]].lin);
+                    self.row.push(ej.dot(z));
+                }
+                // Forward substitution with the factor.
+                for j in 0..k {
+                    let mut v = self.row[j];
+                    for l in 0..j {
+                        v -= self.lead_l[j * st + l] * self.row[l];
+                    }
+                    self.row[j] = v / self.lead_l[j * st + j];
+                }
+                let pivot = diag - self.row.iter().map(|v| v * v).sum::<f64>();
+                if !pivot.is_finite() || pivot <= DEPENDENT * diag.abs() {
+                    return false;
+                }
+                if self.lead_l.len() < (k + 1) * st {
+                    self.lead_l.resize((k + 1) * st, 0.0);
+                }
+                self.lead_l[k * st..k * st + k].copy_from_slice(&self.row);
+                self.lead_l[k * st + k] = pivot.sqrt();
+                if self.lead.last().is_some_and(|&last| last > r) {
+                    self.lead_sorted = false;
+                }
+                self.lead.push(r);
+                self.lead_nu.push(0.0);
+                self.in_rows[r] = true;
+                true
+            }
+        }
+    }
+
+    /// Removes a row (with a rank-one update of the factor) or a cone from the working set.
+    fn drop_member(&mut self, m: Member) {
+        match m {
+            Member::Cone(c) => {
+                if let Ok(at) = self.cones.binary_search(&c) {
+                    self.cones.remove(at);
+                    self.cone_mu.remove(at);
+                    self.in_cones[c] = false;
+                }
+            }
+            Member::Row(r) => {
+                let Some(p) = self.lead.iter().position(|&l| l == r) else {
+                    return;
+                };
+                let (k, st) = (self.lead.len(), self.stride);
+                // Rows below p lose column p: L22 L22ᵀ + l lᵀ with l that column.
+                self.row.clear();
+                for i in p + 1..k {
+                    self.row.push(self.lead_l[i * st + p]);
+                }
+                for i in p + 1..k {
+                    for j in 0..p {
+                        self.lead_l[(i - 1) * st + j] = self.lead_l[i * st + j];
+                    }
+                    for j in p + 1..=i {
+                        self.lead_l[(i - 1) * st + j - 1] = self.lead_l[i * st + j];
+                    }
+                }
+                // Rank-one update of the trailing block (rows and columns p..k-1).
+                for t in 0..k - 1 - p {
+                    let d = p + t;
+                    let (l, v) = (self.lead_l[d * st + d], self.row[t]);
+                    let rr = l.hypot(v);
+                    let (c, s) = (rr / l, v / l);
+                    self.lead_l[d * st + d] = rr;
+                    for u in t + 1..k - 1 - p {
+                        let i = p + u;
+                        let lid = (self.lead_l[i * st + d] + s * self.row[u]) / c;
+                        self.row[u] = c * self.row[u] - s * lid;
+                        self.lead_l[i * st + d] = lid;
+                    }
+                }
+                self.lead.remove(p);
+                self.lead_nu.remove(p);
+                self.lead_l.truncate((k - 1) * st);
+                self.in_rows[r] = false;
+                self.lead_sorted = false;
+            }
+        }
+    }
+
+    /// The working set, sorted, with its multipliers, from the rows and cones.
+    fn sync(&mut self) {
+        self.work.clear();
+        self.mult.clear();
+        for (j, &r) in self.lead.iter().enumerate() {
+            self.work.push(Member::Row(r));
+            self.mult.push(self.lead_nu[j]);
+        }
+        for (j, &c) in self.cones.iter().enumerate() {
+            self.work.push(Member::Cone(c));
+            self.mult.push(self.cone_mu[j]);
+        }
+        // Sort the pairs by member (rows first, by index; then cones).
+        for i in 1..self.work.len() {
+            let mut j = i;
+            while j > 0 && self.work[j - 1] > self.work[j] {
+                self.work.swap(j - 1, j);
+                self.mult.swap(j - 1, j);
+                j -= 1;
+            }
         }
     }
 
@@ -500,197 +679,188 @@ impl ActiveSet {
         slot
     }
 
-    /// `P⁻¹` of the variable part of a row or cone part (see [`Self::gradient_slot`]).
-    fn gradient(&self, slot: usize, nvar: usize) -> &[f64] {
-        &self.cache[slot * nvar..(slot + 1) * nvar]
-    }
-
-    /// Newton's method on the working set (see the module docs); leaves the point in `x`
-    /// and the multipliers in `self.mult`. `H⁻¹ = P⁻¹ - P⁻¹U (D⁻¹ + UᵀP⁻¹U)⁻¹ UᵀP⁻¹` by the
-    /// Woodbury identity, U the `∇u` of the cones with `μ > 0` and `D = diag(2μ)`, so every
-    /// solve is one with P of a row's or a cone part's gradient, kept for the whole solve.
-    fn newton(
+    /// The working set's equality-constrained problem (see the module docs): with rows only
+    /// one exact solve with the factor of `E P⁻¹ Eᵀ`; with cones Newton's method, each
+    /// iteration bordering that factor by the cones' linearized rows and, for a cone with
+    /// `μ > 0`, a row `ξ = ∇uᵀx` whose curvature `2μ ξ²` enters as `1/(2μ)` on the
+    /// border's diagonal (the Woodbury identity in bordered form). Every solve is one with P
+    /// of a gradient kept for the whole solve. Leaves the point in `x` and the multipliers
+    /// in the working set's order.
+    fn solve_working(
         &mut self,
-        p: &mut Band,
+        _p: &mut Band,
         obj: &Objective<'_>,
         cons: &Constraints,
         x: &mut [f64],
         start: Start,
     ) -> Result<(), NoCertificate> {
         let nvar = x.len();
-        let k = self.work.len();
         let rows = cons.rows.len();
-        let linear = self.work.iter().all(|m| matches!(m, Member::Row(_)));
-        if start == Start::Canonical || linear {
-            self.mult.clear();
+        let (k, st) = (self.lead.len(), self.stride);
+        if start == Start::Canonical || self.cones.is_empty() {
+            self.cone_mu.iter_mut().for_each(|m| *m = 0.0);
             x.copy_from_slice(obj.x0);
         }
-        self.mult.resize(k, 0.0);
-        self.z.resize(k * nvar, 0.0);
-        self.xh.resize(nvar, 0.0);
-        // The cached solves of every member's gradients.
-        for j in 0..k {
-            match self.work[j] {
-                Member::Row(r) => {
-                    self.gradient_slot(p, r, &cons.rows[r].lin, nvar);
-                }
-                Member::Cone(c) => {
-                    for (part, lin) in cons.cones[c].parts.iter().enumerate() {
-                        self.gradient_slot(p, rows + 3 * c + part, lin, nvar);
-                    }
+        self.xq.resize(nvar, 0.0);
+        for _ in 0..NEWTON_STEPS {
+            // x_q = -P⁻¹ q̃ = x0 + Σ 2μ (∇uᵀx̄) P⁻¹∇u; the border rows.
+            self.xq.copy_from_slice(obj.x0);
+            self.border.clear();
+            self.border_d.clear();
+            self.border_f.clear();
+            self.border_z.clear();
+            for j in 0..self.cones.len() {
+                let (c, mu) = (self.cones[j], self.cone_mu[j]);
+                if mu > 0.0 {
+                    let u = &cons.cones[c].parts[1];
+                    let s = 2.0 * mu * (u.eval(x) - u.constant);
+                    let at = self.cache_slot[rows + 3 * c + 1] as usize * nvar;
+                    let g = &self.cache[at..at + nvar];
+                    self.xq.iter_mut().zip(g).for_each(|(v, g)| *v += s * g);
+                    self.border.push(Sparse::of(u));
+                    self.border_d.push(1.0 / (2.0 * mu));
+                    self.border_f.push(0.0);
+                    self.border_z.extend_from_slice(g);
                 }
             }
-        }
-        let mut z = std::mem::take(&mut self.z);
-        let mut xh = std::mem::take(&mut self.xh);
-        let result = (|| {
-            for _ in 0..NEWTON_STEPS {
-                // The curvature of the working cones with μ > 0, and M = D⁻¹ + UᵀP⁻¹U.
-                self.curved.clear();
-                for (m, &mu) in self.work.iter().zip(&self.mult) {
-                    if let (Member::Cone(c), true) = (*m, mu > 0.0) {
-                        self.curved.push((c, 2.0 * mu));
+            for j in 0..self.cones.len() {
+                let c = self.cones[j];
+                let parts = &cons.cones[c].parts;
+                let mut e = Sparse::EMPTY;
+                let at = self.border_z.len();
+                self.border_z.resize(at + nvar, 0.0);
+                for (part, (lin, sign)) in parts.iter().zip([-2.0, 2.0, 2.0]).enumerate() {
+                    let scale = sign * lin.eval(x);
+                    e.add(lin, scale);
+                    let from = self.cache_slot[rows + 3 * c + part] as usize * nvar;
+                    for t in 0..nvar {
+                        self.border_z[at + t] += scale * self.cache[from + t];
                     }
                 }
-                let r = self.curved.len();
-                self.woodbury.clear();
-                self.woodbury.resize(r * r, 0.0);
-                for a in 0..r {
-                    let (ca, coef) = self.curved[a];
-                    let ua = &cons.cones[ca].parts[1];
-                    for b in 0..r {
-                        let cb = self.curved[b].0;
-                        let pub_ = self.gradient(self.cache_slot[rows + 3 * cb + 1] as usize, nvar);
-                        self.woodbury[a * r + b] = ua.eval(pub_) - ua.constant;
-                    }
-                    self.woodbury[a * r + a] += 1.0 / coef;
-                }
-                for a in 0..r {
-                    for b in 0..a {
-                        let m = 0.5 * (self.woodbury[a * r + b] + self.woodbury[b * r + a]);
-                        self.woodbury[a * r + b] = m;
-                        self.woodbury[b * r + a] = m;
-                    }
-                }
-                if !cholesky_factor(&mut self.woodbury, r) {
-                    return Err(NoCertificate::Newton);
-                }
-                // q̃ = q - Σ 2μ (∇uᵀx̄) ∇u, and x_H = -H⁻¹ q̃.
-                xh.copy_from_slice(obj.q);
-                for &(c, coef) in &self.curved {
-                    let u = &cons.cones[c].parts[1];
-                    let s = coef * (u.eval(x) - u.constant);
-                    for (col, a) in u.terms() {
-                        xh[col] -= s * a;
-                    }
-                }
-                p.solve(&mut xh);
-                self.correct(cons, rows, nvar, &mut xh);
-                xh.iter_mut().for_each(|v| *v = -*v);
-                // The equality rows and H⁻¹ e of each.
-                self.eq.clear();
-                self.rhs.clear();
+                self.border_f.push(e.dot(x) - cone_value(parts, x).0);
+                self.border_d.push(0.0);
+                self.border.push(e);
+            }
+            let m = self.border.len();
+            // Right-hand sides: E x_q - f.
+            self.g.clear();
+            for j in 0..k {
+                let row = &cons.rows[self.lead[j]];
+                let e = Sparse::of(&row.lin);
+                self.g
+                    .push(e.dot(&self.xq) - (row.upper - row.lin.constant));
+            }
+            self.h.clear();
+            for t in 0..m {
+                self.h.push(self.border[t].dot(&self.xq) - self.border_f[t]);
+            }
+            // The bordered factor: B = L⁻¹ S_lead,border, then the border's block.
+            self.border_b.clear();
+            self.border_b.resize(m * k, 0.0);
+            for t in 0..m {
+                let zt = &self.border_z[t * nvar..(t + 1) * nvar];
                 for j in 0..k {
-                    let zj = &mut z[j * nvar..(j + 1) * nvar];
-                    let (e, f) = match self.work[j] {
-                        Member::Row(row) => {
-                            let row_ = &cons.rows[row];
-                            zj.copy_from_slice(self.gradient(self.cache_slot[row] as usize, nvar));
-                            (Sparse::of(&row_.lin), row_.upper - row_.lin.constant)
-                        }
-                        Member::Cone(c) => {
-                            let parts = &cons.cones[c].parts;
-                            let mut e = Sparse::EMPTY;
-                            zj.fill(0.0);
-                            for (part, (lin, sign)) in parts.iter().zip([-2.0, 2.0, 2.0]).enumerate() {
-                                let scale = sign * lin.eval(x);
-                                e.add(lin, scale);
-                                let g = self.gradient(self.cache_slot[rows + 3 * c + part] as usize, nvar);
-                                zj.iter_mut().zip(g).for_each(|(z, g)| *z += scale * g);
-                            }
-                            let f = e.dot(x) - cone_value(parts, x).0;
-                            (e, f)
-                        }
-                    };
-                    self.correct(cons, rows, nvar, zj);
-                    self.eq.push(e);
-                    self.rhs.push(f);
-                }
-                // The Schur complement S ν = E x_H - f, by Cholesky.
-                self.schur.clear();
-                self.schur.resize(k * k, 0.0);
-                self.nu.clear();
-                for j in 0..k {
-                    for l in 0..k {
-                        let a = self.eq[j].dot(&z[l * nvar..(l + 1) * nvar]);
-                        let b = self.eq[l].dot(&z[j * nvar..(j + 1) * nvar]);
-                        self.schur[j * k + l] = 0.5 * (a + b);
+                    let e = Sparse::of(&cons.rows[self.lead[j]].lin);
+                    let mut v = e.dot(zt);
+                    for l in 0..j {
+                        v -= self.lead_l[j * st + l] * self.border_b[t * k + l];
                     }
-                    self.nu.push(self.eq[j].dot(&xh) - self.rhs[j]);
+                    self.border_b[t * k + j] = v / self.lead_l[j * st + j];
                 }
-                if !cholesky_factor(&mut self.schur, k) {
-                    return Err(NoCertificate::Dependent);
+            }
+            self.border_l.clear();
+            self.border_l.resize(m * m, 0.0);
+            for t in 0..m {
+                for u in 0..=t {
+                    let zu = &self.border_z[u * nvar..(u + 1) * nvar];
+                    let zt = &self.border_z[t * nvar..(t + 1) * nvar];
+                    let a = 0.5 * (self.border[t].dot(zu) + self.border[u].dot(zt));
+                    let b: f64 = (0..k)
+                        .map(|j| self.border_b[t * k + j] * self.border_b[u * k + j])
+                        .sum();
+                    let d = if t == u { self.border_d[t] } else { 0.0 };
+                    self.border_l[t * m + u] = a + d - b;
                 }
-                cholesky_solve(&self.schur, &mut self.nu, k);
-                for (l, &nu) in self.nu.iter().enumerate() {
-                    for (v, zl) in xh.iter_mut().zip(&z[l * nvar..(l + 1) * nvar]) {
-                        *v -= nu * zl;
-                    }
+            }
+            if !cholesky_factor_lower(&mut self.border_l, m) {
+                return Err(NoCertificate::Dependent);
+            }
+            // Solve [L 0; Bᵀ Lb] [y; w] = [g; h], then the transposed system.
+            for j in 0..k {
+                let mut v = self.g[j];
+                for l in 0..j {
+                    v -= self.lead_l[j * st + l] * self.g[l];
                 }
-                if xh.iter().any(|v| !v.is_finite()) {
-                    return Err(NoCertificate::Newton);
+                self.g[j] = v / self.lead_l[j * st + j];
+            }
+            for t in 0..m {
+                let bt: f64 = (0..k).map(|j| self.border_b[t * k + j] * self.g[j]).sum();
+                self.h[t] -= bt;
+            }
+            cholesky_solve(&self.border_l, &mut self.h, m);
+            for j in 0..k {
+                let bt: f64 = (0..m).map(|t| self.border_b[t * k + j] * self.h[t]).sum();
+                self.g[j] -= bt;
+            }
+            for j in (0..k).rev() {
+                let mut v = self.g[j];
+                for l in j + 1..k {
+                    v -= self.lead_l[l * st + j] * self.g[l];
                 }
-                let moved = xh
-                    .iter()
-                    .zip(x.iter())
-                    .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
-                let size = xh.iter().fold(1.0_f64, |m, a| m.max(a.abs()));
-                x.copy_from_slice(&xh);
-                self.mult.copy_from_slice(&self.nu);
-                if linear {
+                self.g[j] = v / self.lead_l[j * st + j];
+            }
+            // x = x_q - Σ ν z.
+            for j in 0..k {
+                let at = self.cache_slot[self.lead[j]] as usize * nvar;
+                let nu = self.g[j];
+                for t in 0..nvar {
+                    self.xq[t] -= nu * self.cache[at + t];
+                }
+            }
+            for t in 0..m {
+                let nu = self.h[t];
+                for (v, z) in self
+                    .xq
+                    .iter_mut()
+                    .zip(&self.border_z[t * nvar..(t + 1) * nvar])
+                {
+                    *v -= nu * z;
+                }
+            }
+            if self.xq.iter().any(|v| !v.is_finite()) {
+                return Err(NoCertificate::Newton);
+            }
+            let moved = self
+                .xq
+                .iter()
+                .zip(x.iter())
+                .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+            let size = self.xq.iter().fold(1.0_f64, |m, a| m.max(a.abs()));
+            x.copy_from_slice(&self.xq);
+            self.lead_nu.copy_from_slice(&self.g);
+            let curved = m - self.cones.len();
+            for j in 0..self.cones.len() {
+                self.cone_mu[j] = self.h[curved + j];
+            }
+            if self.cones.is_empty() {
+                self.sync();
+                return Ok(());
+            }
+            // Converged: the cones hold and the step is below the accuracy of the solve
+            // (P's conditioning leaves steps of about 1e-9 of the size); the certificate
+            // checks the point itself.
+            if moved <= NEWTON_TOL * size {
+                let active_hold = self.cones.iter().all(|&c| {
+                    let (g, scale) = cone_value(&cons.cones[c].parts, x);
+                    g.abs() <= FEAS_TOL * (1.0 + scale)
+                });
+                if active_hold {
+                    self.sync();
                     return Ok(());
                 }
-                // Converged: the cones hold and the step is below the accuracy of the solve
-                // (P's conditioning leaves steps of about 1e-9 of the size); the certificate
-                // checks the point itself.
-                if moved <= NEWTON_TOL * size {
-                    let active_hold = self.work.iter().all(|m| match *m {
-                        Member::Row(_) => true,
-                        Member::Cone(c) => {
-                            let (g, scale) = cone_value(&cons.cones[c].parts, x);
-                            g.abs() <= FEAS_TOL * (1.0 + scale)
-                        }
-                    });
-                    if active_hold {
-                        return Ok(());
-                    }
-                }
             }
-            Err(NoCertificate::Newton)
-        })();
-        self.z = z;
-        self.xh = xh;
-        result
-    }
-
-    /// `y ← y - P⁻¹U M⁻¹ Uᵀ y` with the factored `M` of the current Newton iteration: turns
-    /// `P⁻¹ v` into `H⁻¹ v`.
-    fn correct(&mut self, cons: &Constraints, rows: usize, nvar: usize, y: &mut [f64]) {
-        let r = self.curved.len();
-        if r == 0 {
-            return;
         }
-        self.t.clear();
-        for &(c, _) in &self.curved {
-            let u = &cons.cones[c].parts[1];
-            self.t.push(u.eval(y) - u.constant);
-        }
-        cholesky_solve(&self.woodbury, &mut self.t, r);
-        for (a, &(c, _)) in self.curved.iter().enumerate() {
-            let g = &self.cache[self.cache_slot[rows + 3 * c + 1] as usize * nvar..][..nvar];
-            let ta = self.t[a];
-            y.iter_mut().zip(g).for_each(|(y, g)| *y -= ta * g);
-        }
+        Err(NoCertificate::Newton)
     }
 
     /// The stationarity certificate at `x` with the working set's multipliers.
@@ -814,9 +984,10 @@ impl ActiveSet {
     }
 }
 
-/// Factors a symmetric positive definite `k × k` matrix `s` (row-major) in place into its
-/// Cholesky factor L (lower triangle); false when it is not numerically positive definite.
-fn cholesky_factor(s: &mut [f64], k: usize) -> bool {
+/// Factors a symmetric positive definite `k × k` matrix (row-major, its lower triangle
+/// read) in place into its Cholesky factor L; false when it is not numerically positive
+/// definite.
+fn cholesky_factor_lower(s: &mut [f64], k: usize) -> bool {
     for j in 0..k {
         for i in 0..=j {
             let mut sum = s[j * k + i];
@@ -824,7 +995,7 @@ fn cholesky_factor(s: &mut [f64], k: usize) -> bool {
                 sum -= s[j * k + l] * s[i * k + l];
             }
             if i == j {
-                if !(sum > 0.0) || !sum.is_finite() {
+                if !sum.is_finite() || sum <= 0.0 {
                     return false;
                 }
                 s[j * k + j] = sum.sqrt();
@@ -836,7 +1007,7 @@ fn cholesky_factor(s: &mut [f64], k: usize) -> bool {
     true
 }
 
-/// Solves `L Lᵀ y = b` in place with the factor of [`cholesky_factor`].
+/// Solves `L Lᵀ y = b` in place with the factor of [`cholesky_factor_lower`].
 fn cholesky_solve(s: &[f64], b: &mut [f64], k: usize) {
     for j in 0..k {
         let mut sum = b[j];

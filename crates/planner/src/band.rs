@@ -140,7 +140,7 @@ impl Band {
             }
             let off = &row_j[lo_j + w - j..w];
             let d = row_j[w] - off.iter().map(|x| x * x).sum::<f64>();
-            if !(d > PIVOT_TOL * self.diag[j].abs()) || !d.is_finite() {
+            if !d.is_finite() || d <= PIVOT_TOL * self.diag[j].abs() {
                 return false;
             }
             row_j[w] = d.sqrt();

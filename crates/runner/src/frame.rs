@@ -5,8 +5,8 @@ use phantasis_model::{
     Detection, EgoState, Micros, ObjectPrediction, OrientedBox, Origin, PlanResult, Policy,
     SensorPose, Track,
 };
-use phantasis_sensor::LaneState;
 use phantasis_planner::SolveStats;
+use phantasis_sensor::LaneState;
 
 /// A real object as it was at one frame.
 #[derive(Debug, Clone, PartialEq)]
