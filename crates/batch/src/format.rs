@@ -40,6 +40,14 @@ fn unsigned_zero(text: String) -> String {
     }
 }
 
+/// `text` with its first letter upper case (a caption, a sentence).
+pub fn capitalized(text: &str) -> String {
+    let mut chars = text.chars();
+    chars.next().map_or(String::new(), |first| {
+        first.to_uppercase().chain(chars).collect()
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -67,5 +75,7 @@ mod tests {
         }
         assert_eq!(fmt_f64(12.0), "12.0");
         assert_eq!(fmt_opt(None), "");
+        assert_eq!(capitalized("max decel"), "Max decel");
+        assert_eq!(capitalized(""), "");
     }
 }

@@ -16,7 +16,6 @@ use phantasis_model::Policy;
 use crate::estimate::Estimates;
 use crate::format::fixed;
 use crate::metric::Metric;
-use crate::report::cell_label;
 use crate::stats::{Mean, Rate};
 use crate::summary::Summary;
 use crate::sweep::Sweep;
@@ -95,12 +94,12 @@ pub fn sweep_lines(sweep: &Sweep) -> Vec<String> {
     let mut lines = header(plans);
     for cell in sweep.grid.cells() {
         let rows: Vec<_> = sweep.rows.iter().filter(|r| r.cell == *cell).collect();
-        lines.push(cell_label(cell));
+        lines.push(sweep.grid.describe(cell));
         lines.push(row("all runs", |m| {
             rows.iter()
                 .map(|r| {
                     if m.spec().swept {
-                        number(m, &r.all.rates, &r.all.means)
+                        number(m, &r.all().rates, &r.all().means)
                     } else {
                         NONE.to_string()
                     }

@@ -1,12 +1,15 @@
 //! The text of `summary.md`: the tables of [`crate::tables`] in Markdown. Per scenario its
-//! headline table first, then per suspect the full table and the paired differences, so a
-//! reader sees the answer before the details; the failed runs last.
+//! `--set` overrides and its headline table first, then per suspect the full table, the
+//! split rates, the diagnostics and the paired differences, so a reader sees the answer
+//! before the details; the failed runs last.
 
 use std::fmt::Write as _;
 
+use phantasis_scenario::set_flags;
+
 use crate::row::Batch;
 use crate::summary::Summary;
-use crate::tables::{full, headline, paired, preamble, truths, Table};
+use crate::tables::{diagnostics, full, headline, paired, preamble, splits, truths, Table};
 
 /// Width at which paragraphs are wrapped, characters.
 const WRAP: usize = 96;
@@ -74,10 +77,21 @@ pub fn markdown(batch: &Batch, summary: &Summary) -> String {
             "## {} (`{}`, hash {})\n",
             s.scenario, s.file, s.content_hash
         );
+        if !s.set.is_empty() {
+            let _ = writeln!(md, "Overridden: `{}`\n", set_flags(&s.set));
+        }
         table(&mut md, &headline(s));
         for real in truths(s) {
             let _ = writeln!(md, "### Runs: {}\n", s.kind.suspect_label(real));
             table(&mut md, &full(s, real));
+            for (caption, t) in splits(s, real) {
+                let _ = writeln!(md, "{caption}:\n");
+                table(&mut md, &t);
+            }
+            if let Some(d) = diagnostics(s, real) {
+                let _ = writeln!(md, "Diagnostics:\n");
+                table(&mut md, &d);
+            }
             if let Some(p) = paired(s, real) {
                 let _ = writeln!(md, "Paired on the same seeds:\n");
                 table(&mut md, &p);

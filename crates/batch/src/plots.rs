@@ -87,8 +87,8 @@ const LEGEND_HEIGHT: u32 = 34;
 /// Colour of the harsh-brake marker.
 const MARKER: RGBColor = RGBColor(110, 110, 110);
 
-/// The colour of a plan, the same in every panel.
-fn plan_color(plan: &str) -> RGBColor {
+/// The colour of a plan, the same in every panel and figure.
+pub fn plan_color(plan: &str) -> RGBColor {
     match plan {
         "A" => RGBColor(214, 39, 40),
         "B" => RGBColor(31, 119, 180),

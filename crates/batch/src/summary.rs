@@ -6,7 +6,8 @@
 //! metric of the table ([`Metric::ALL`]) is estimated: a rate with its Wilson 95 % interval,
 //! a mean with its Student t 95 % interval over the finite values. Paired comparisons are
 //! every later plan minus every earlier one (C − A, C − B, B − A) over the run indices where
-//! both finished, split by `suspect_real`.
+//! both finished, split by `suspect_real`. The rates of [`crate::metric::SPLITS`] are split
+//! by their second metric (the collision rate by `avoidable`).
 //!
 //! What the files report ([`Summary::reported`]) differs from the estimates in two rules,
 //! for reading: a mean or an interval end within [`ZERO_TOL`] of zero is exactly 0 (a plan
@@ -24,7 +25,7 @@ use phantasis_runner::meaning::ScenarioKind;
 use phantasis_runner::metrics::Metrics;
 use serde::Serialize;
 
-use crate::estimate::{self, Estimates};
+use crate::estimate::{self, Estimates, Split};
 use crate::metric::Metric;
 use crate::row::{Batch, RunRow};
 use crate::stats::{Interval, Mean, PairedRate, Rate};
@@ -70,11 +71,14 @@ pub struct ScenarioSummary {
     pub scenario: String,
     /// The file as given.
     pub file: String,
-    /// Hash of the file's bytes.
+    /// Hash of the effective text (the file's bytes when nothing is overridden).
     pub content_hash: String,
     /// What the scenario is about (`existence`, `occlusion` or `intention`): what its plan
     /// letters and suspect mean.
     pub kind: ScenarioKind,
+    /// The `--set` overrides of the scenario, as `PATH=VALUE`: `phantasis run FILE --plan P
+    /// --seed SEED` with them reproduces any of its rows.
+    pub set: Vec<String>,
     /// One per plan × `suspect_real`.
     pub groups: Vec<Group>,
     /// Paired differences between plans on the same seeds.
@@ -96,6 +100,8 @@ pub struct Group {
     pub rates: Estimates<Rate>,
     /// Means with Student t intervals, one per number.
     pub means: Estimates<Mean>,
+    /// Rates split by another yes/no metric (the collision rate by `avoidable`).
+    pub splits: Estimates<Split>,
 }
 
 /// Plan minus baseline on the seeds where both finished.
@@ -156,6 +162,7 @@ pub fn summarize(batch: &Batch) -> Summary {
                         failed,
                         rates,
                         means,
+                        splits: estimate::splits(&runs),
                     });
                 }
                 for (i, &first) in plans.iter().enumerate().rev() {
@@ -169,6 +176,7 @@ pub fn summarize(batch: &Batch) -> Summary {
                 file: info.file.clone(),
                 content_hash: info.content_hash.clone(),
                 kind: info.kind,
+                set: info.set.clone(),
                 groups,
                 paired,
             }

@@ -3,8 +3,11 @@
 //!
 //! Per scenario: a **headline** table (one row per suspect and plan, the columns of
 //! [`Metric::HEADLINE`]), then per suspect a **full** table (one row per metric of the table
-//! in reading order, [`Metric::READING`], one column per plan) and the **paired**
-//! differences (one row per paired metric, one column per plan pair). A metric that no run
+//! in reading order, [`Metric::READING`], one column per plan), the **split** rates of
+//! [`SPLITS`] (the collision rate among the avoidable runs and among the others, one column
+//! per plan), the **diagnostics** (one row per metric of [`Metric::DIAGNOSTICS`], one column
+//! per plan) and the **paired** differences (one row per paired metric, one column per plan
+//! pair). A metric that no run
 //! of the scenario has (a time to cross without crossing lanes, a gap without an object
 //! ahead) is left out of its tables and named in their note. Plan and suspect labels say
 //! what the letters mean in the scenario ([`ScenarioKind`]). Rates are percentages with
@@ -15,8 +18,8 @@
 use phantasis_model::Policy;
 use phantasis_runner::meaning::ScenarioKind;
 
-use crate::format::{fixed, signed};
-use crate::metric::Metric;
+use crate::format::{capitalized, fixed, signed};
+use crate::metric::{Metric, SPLITS};
 use crate::stats::{Mean, PairedRate, Rate};
 use crate::summary::{Group, Paired, ScenarioSummary, Summary};
 
@@ -98,13 +101,17 @@ fn paired_mean_text(m: Option<&Mean>) -> String {
     }
 }
 
+/// A rate's cell of a full table: the rate with its interval and its count.
+fn counted_rate_text(rate: Option<&Rate>, decimals: usize) -> String {
+    let count = rate.map_or(String::new(), |r| format!(" ({}/{})", r.count, r.n));
+    format!("{}{count}", rate_text(rate, decimals.saturating_sub(1)))
+}
+
 /// A group's cell of `metric`: a rate with its count, or a mean (with the runs it counts
 /// when it is over part of them).
 fn group_cell(g: &Group, metric: Metric, decimals: usize) -> String {
     if metric.is_rate() {
-        let rate = g.rates.get(metric);
-        let count = rate.map_or(String::new(), |r| format!(" ({}/{})", r.count, r.n));
-        return format!("{}{count}", rate_text(rate, decimals.saturating_sub(1)));
+        return counted_rate_text(g.rates.get(metric), decimals);
     }
     let m = g.means.get(metric);
     match metric.spec().counted {
@@ -191,10 +198,8 @@ pub fn headline(s: &ScenarioSummary) -> Table {
     }
 }
 
-/// The full table of a scenario's runs with ground truth `real`: a row per applicable
-/// metric, a column per plan.
-pub fn full(s: &ScenarioSummary, real: bool) -> Table {
-    let groups = groups_of(s, real);
+/// The header and the runs row of a table with a column per plan of `groups`.
+fn plan_columns(s: &ScenarioSummary, groups: &[&Group]) -> (Vec<String>, Vec<String>) {
     let mut columns = vec!["metric".to_string()];
     columns.extend(groups.iter().map(|g| plan_header(s.kind, g.plan)));
     let mut runs = vec!["runs".to_string()];
@@ -205,18 +210,88 @@ pub fn full(s: &ScenarioSummary, real: bool) -> Table {
             g.runs.to_string()
         }
     }));
+    (columns, runs)
+}
+
+/// The table of `metrics` over a scenario's runs with ground truth `real`: a row per
+/// applicable metric, a column per plan.
+fn per_metric(s: &ScenarioSummary, real: bool, metrics: &[Metric], title: String) -> Table {
+    let groups = groups_of(s, real);
+    let (columns, runs) = plan_columns(s, &groups);
     let mut rows = vec![runs];
-    for metric in Metric::READING.into_iter().filter(|&m| applies(&groups, m)) {
+    for &metric in metrics.iter().filter(|&&m| applies(&groups, m)) {
         let mut row = vec![metric.column()];
         row.extend(groups.iter().map(|g| group_cell(g, metric, 3)));
         rows.push(row);
     }
     Table {
-        title: format!("{}: {}", s.scenario, s.kind.suspect_label(real)),
+        title,
         columns,
         rows,
-        note: left_out_note(&groups, &Metric::READING),
+        note: left_out_note(&groups, metrics),
     }
+}
+
+/// The full table of a scenario's runs with ground truth `real`: a row per applicable
+/// metric of [`Metric::READING`], a column per plan.
+pub fn full(s: &ScenarioSummary, real: bool) -> Table {
+    let title = format!("{}: {}", s.scenario, s.kind.suspect_label(real));
+    per_metric(s, real, &Metric::READING, title)
+}
+
+/// The diagnostics of a scenario's runs with ground truth `real` ([`Metric::DIAGNOSTICS`]:
+/// the suspect's detection, listing and confirmation, plan-Z fallbacks by reason): a row per
+/// applicable one, a column per plan; `None` when none applies.
+pub fn diagnostics(s: &ScenarioSummary, real: bool) -> Option<Table> {
+    let title = format!(
+        "{}: diagnostics, {}",
+        s.scenario,
+        s.kind.suspect_label(real)
+    );
+    let table = per_metric(s, real, &Metric::DIAGNOSTICS, title);
+    (table.rows.len() > 1).then_some(table)
+}
+
+/// The rates of [`SPLITS`] over a scenario's runs with ground truth `real`, as (caption,
+/// table): per split a row for the runs where the splitting metric holds and one for those
+/// where it does not, a column per plan; a split no run of them has is left out (a phantom
+/// suspect is never avoidable or not).
+pub fn splits(s: &ScenarioSummary, real: bool) -> Vec<(String, Table)> {
+    let groups = groups_of(s, real);
+    let (columns, runs) = plan_columns(s, &groups);
+    SPLITS
+        .iter()
+        .filter_map(|&(metric, by)| {
+            let split = |g: &Group| g.splits.get(metric).cloned();
+            let has = groups
+                .iter()
+                .any(|g| split(g).is_some_and(|sp| sp.yes.n + sp.no.n > 0));
+            if !has {
+                return None;
+            }
+            let (m, b) = (metric.spec().short, by.spec().short);
+            let mut rows = vec![runs.clone()];
+            for (words, holds) in [
+                (format!("{m} when {b}"), true),
+                (format!("{m} when not {b}"), false),
+            ] {
+                let mut row = vec![words];
+                row.extend(groups.iter().map(|g| {
+                    let rate = split(g).map(|sp| if holds { sp.yes } else { sp.no });
+                    counted_rate_text(rate.as_ref(), 3)
+                }));
+                rows.push(row);
+            }
+            let caption = format!("{} by {b}", capitalized(m));
+            let table = Table {
+                title: format!("{}: {caption}, {}", s.scenario, s.kind.suspect_label(real)),
+                columns: columns.clone(),
+                rows,
+                note: None,
+            };
+            Some((caption, table))
+        })
+        .collect()
 }
 
 /// The paired differences of a scenario's runs with ground truth `real`: a row per paired
@@ -280,7 +355,8 @@ pub fn preamble(summary: &Summary) -> Vec<String> {
             .to_string(),
     );
     lines.push(
-        "`phantasis run FILE --plan P --seed SEED` reproduces any row of `runs.csv`; \
+        "`phantasis run FILE --plan P --seed SEED` with the row's `set` flags reproduces any \
+         row of `runs.csv`; \
          `timing.csv` (wall-clock solve times) is the only file that differs between two \
          runs of this command."
             .to_string(),

@@ -3,10 +3,10 @@
 
 mod common;
 
-use common::phantasis;
-
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
+
+use common::phantasis;
 
 fn phantasis_stdin(args: &[&str], input: &str) -> Output {
     use std::io::Write;

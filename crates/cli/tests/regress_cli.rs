@@ -4,10 +4,10 @@
 
 mod common;
 
-use common::phantasis;
-
 use std::path::{Path, PathBuf};
 use std::process::Output;
+
+use common::phantasis;
 
 fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()

@@ -33,6 +33,7 @@ fn request(policy: Policy, pinned: Vec<f64>, objects: Vec<ObjectPrediction>) -> 
         pinned,
         objects,
         confirmed: Vec::new(),
+        crossing: None,
     }
 }
 
@@ -151,6 +152,7 @@ fn noisy_approach(policy: Policy, existence: f64, params: PlannerParams, jitter:
             pinned: pinned.clone(),
             objects: vec![wall(1, existence, face, 0.15, &params)],
             confirmed: confirmed.clone(),
+            crossing: None,
         };
         let result = plan(&r, &mut ws).unwrap();
         if result.fallback.is_some() {
@@ -230,6 +232,7 @@ fn across_confirmation(params: PlannerParams) -> (f64, bool) {
             pinned: pinned.clone(),
             objects: vec![wall(1, p, face, 0.2, &params)],
             confirmed: confirmed.clone(),
+            crossing: None,
         };
         let result = plan(&r, &mut ws).unwrap();
         assert_eq!(result.fallback, None);

@@ -69,7 +69,7 @@ fn main() {
         );
         println!("  decided by: {paths:?}");
         println!("  no certificate: {reasons:?}");
-        slowest.sort_by(|a, b| b.0.cmp(&a.0));
+        slowest.sort_by_key(|s| std::cmp::Reverse(s.0));
         for (us, name, s) in slowest.iter().take(8) {
             println!(
                 "  slow: {us} us {name} {:?} steps {} warm {} rows {} cones {} active cones {}",

@@ -59,7 +59,7 @@ fn run(b_z: f64) -> (f64, bool, bool) {
     )
     .expect("episode runs");
     let fell_back = record.plans.iter().any(|p| p.result.fallback.is_some());
-    let m = metrics::compute(&record);
+    let m = metrics::compute(&instance, &record);
     (m.max_decel, fell_back, m.collision)
 }
 
