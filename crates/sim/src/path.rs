@@ -51,14 +51,44 @@ struct Piece {
     psi0: f64,
     /// Curvature, 1/m (0 for a segment).
     kappa: f64,
+    /// `cos ψ0` and `sin ψ0`, kept: a segment's points and projections need no trigonometry.
+    cos0: f64,
+    sin0: f64,
 }
 
 impl Piece {
+    fn new(s0: f64, len: f64, (x0, y0): (f64, f64), psi0: f64, kappa: f64) -> Piece {
+        Piece {
+            s0,
+            len,
+            x0,
+            y0,
+            psi0,
+            kappa,
+            cos0: psi0.cos(),
+            sin0: psi0.sin(),
+        }
+    }
+
+    /// `(cos, sin)` of the heading at `sigma` (the kept values on a segment).
+    fn heading_cos_sin(&self, sigma: f64) -> (f64, f64) {
+        if self.kappa == 0.0 {
+            (self.cos0, self.sin0)
+        } else {
+            let psi = self.heading(sigma);
+            (psi.cos(), psi.sin())
+        }
+    }
+
     fn heading(&self, sigma: f64) -> f64 {
         self.psi0 + self.kappa * sigma
     }
 
     fn point(&self, sigma: f64) -> (f64, f64) {
+        if self.kappa == 0.0 {
+            // sinc(0) = 1 and ψ0 + 0 = ψ0: the arc's formula, evaluated exactly.
+            return (self.x0 + sigma * self.cos0, self.y0 + sigma * self.sin0);
+        }
         let half = 0.5 * self.kappa * sigma;
         let chord = sigma * sinc(half);
         let dir = self.psi0 + half;
@@ -66,16 +96,15 @@ impl Piece {
     }
 
     /// The nearest point of the piece (σ clamped to [0, len]) to (px, py): (σ, squared
-    /// distance).
-    fn nearest(&self, px: f64, py: f64) -> (f64, f64) {
+    /// distance, the point).
+    fn nearest(&self, px: f64, py: f64) -> (f64, f64, (f64, f64)) {
         let sigma = if self.kappa == 0.0 {
-            let (c, s) = (self.psi0.cos(), self.psi0.sin());
-            ((px - self.x0) * c + (py - self.y0) * s).clamp(0.0, self.len)
+            ((px - self.x0) * self.cos0 + (py - self.y0) * self.sin0).clamp(0.0, self.len)
         } else {
             self.nearest_on_arc(px, py)
         };
         let (x, y) = self.point(sigma);
-        (sigma, (px - x).powi(2) + (py - y).powi(2))
+        (sigma, (px - x).powi(2) + (py - y).powi(2), (x, y))
     }
 
     /// Nearest point of an arc piece. With centre `c = p0 + (1/κ)(-sin ψ0, cos ψ0)` the arc
@@ -85,8 +114,8 @@ impl Piece {
     /// nearer end point is the answer.
     fn nearest_on_arc(&self, px: f64, py: f64) -> f64 {
         let k = self.kappa;
-        let cx = self.x0 - self.psi0.sin() / k;
-        let cy = self.y0 + self.psi0.cos() / k;
+        let cx = self.x0 - self.sin0 / k;
+        let cy = self.y0 + self.cos0 / k;
         let (ux, uy) = (k * (px - cx), k * (py - cy));
         let phi = ux.atan2(-uy);
         let tau = std::f64::consts::TAU;
@@ -145,6 +174,8 @@ pub struct ReferencePath {
     pieces: Vec<Piece>,
     length_m: f64,
     curvature: CurvatureProfile,
+    /// The end point (m), and the end tangent's `(cos, sin)`, kept for the end ray.
+    end: ((f64, f64), (f64, f64)),
 }
 
 impl ReferencePath {
@@ -188,17 +219,22 @@ impl ReferencePath {
     }
 
     fn single(len: f64, kappa: f64) -> ReferencePath {
+        Self::of_pieces(
+            vec![Piece::new(0.0, len, (0.0, 0.0), 0.0, kappa)],
+            len,
+            CurvatureProfile::Constant(kappa),
+        )
+    }
+
+    /// The path of its pieces, with its end kept.
+    fn of_pieces(pieces: Vec<Piece>, length_m: f64, curvature: CurvatureProfile) -> Self {
+        let last = &pieces[pieces.len() - 1];
+        let end = (last.point(last.len), last.heading_cos_sin(last.len));
         ReferencePath {
-            pieces: vec![Piece {
-                s0: 0.0,
-                len,
-                x0: 0.0,
-                y0: 0.0,
-                psi0: 0.0,
-                kappa,
-            }],
-            length_m: len,
-            curvature: CurvatureProfile::Constant(kappa),
+            pieces,
+            length_m,
+            curvature,
+            end,
         }
     }
 
@@ -231,14 +267,7 @@ impl ReferencePath {
                 None => raw,
             };
             prev_heading = Some(psi0);
-            pieces.push(Piece {
-                s0,
-                len,
-                x0: w[0][0],
-                y0: w[0][1],
-                psi0,
-                kappa: 0.0,
-            });
+            pieces.push(Piece::new(s0, len, (w[0][0], w[0][1]), psi0, 0.0));
             s0 += len;
         }
         let length_m = check_length("path length", s0)?;
@@ -247,11 +276,11 @@ impl ReferencePath {
             let turn = pieces[k].psi0 - pieces[k - 1].psi0;
             vertex[k] = turn / (0.5 * (pieces[k - 1].len + pieces[k].len));
         }
-        Ok(ReferencePath {
+        Ok(Self::of_pieces(
             pieces,
             length_m,
-            curvature: CurvatureProfile::Vertices(vertex),
-        })
+            CurvatureProfile::Vertices(vertex),
+        ))
     }
 
     /// Length of the path, m.
@@ -276,14 +305,12 @@ impl ReferencePath {
     pub fn point(&self, s: f64) -> (f64, f64) {
         if s < 0.0 {
             let p = self.first();
-            return (p.x0 + s * p.psi0.cos(), p.y0 + s * p.psi0.sin());
+            return (p.x0 + s * p.cos0, p.y0 + s * p.sin0);
         }
         if s > self.length_m {
-            let p = self.last();
-            let (xe, ye) = p.point(p.len);
-            let psi = p.heading(p.len);
+            let ((xe, ye), (ce, se)) = self.end;
             let over = s - self.length_m;
-            return (xe + over * psi.cos(), ye + over * psi.sin());
+            return (xe + over * ce, ye + over * se);
         }
         let p = &self.pieces[self.piece_index(s)];
         p.point((s - p.s0).min(p.len))
@@ -343,37 +370,39 @@ impl ReferencePath {
     pub fn project(&self, x: f64, y: f64) -> (f64, f64) {
         // Start ray: s <= 0 along the start tangent.
         let first = self.first();
-        let (c0, s0) = (first.psi0.cos(), first.psi0.sin());
+        let (c0, s0) = (first.cos0, first.sin0);
         let along = ((x - first.x0) * c0 + (y - first.y0) * s0).min(0.0);
         let (fx, fy) = (first.x0 + along * c0, first.y0 + along * s0);
         let mut best_s = along;
         let mut best_d2 = (x - fx).powi(2) + (y - fy).powi(2);
-        let mut best_heading = first.psi0;
+        // The nearest point's heading as (its piece, σ), (cos, sin) only for the winner.
+        let mut best_on: Option<(&Piece, f64)> = None;
+        let mut best_heading = (c0, s0);
         let mut best_foot = (fx, fy);
         for p in &self.pieces {
-            let (sigma, d2) = p.nearest(x, y);
+            let (sigma, d2, foot) = p.nearest(x, y);
             if d2 < best_d2 {
                 best_s = p.s0 + sigma;
                 best_d2 = d2;
-                best_heading = p.heading(sigma);
-                best_foot = p.point(sigma);
+                best_on = Some((p, sigma));
+                best_foot = foot;
             }
         }
+        if let Some((p, sigma)) = best_on {
+            best_heading = p.heading_cos_sin(sigma);
+        }
         // End ray: s >= L along the end tangent.
-        let last = self.last();
-        let (xe, ye) = last.point(last.len);
-        let psi_e = last.heading(last.len);
-        let (ce, se) = (psi_e.cos(), psi_e.sin());
+        let ((xe, ye), (ce, se)) = self.end;
         let over = ((x - xe) * ce + (y - ye) * se).max(0.0);
         let (ex, ey) = (xe + over * ce, ye + over * se);
         let d2 = (x - ex).powi(2) + (y - ey).powi(2);
         if d2 < best_d2 {
             best_s = self.length_m + over;
             best_d2 = d2;
-            best_heading = psi_e;
+            best_heading = (ce, se);
             best_foot = (ex, ey);
         }
-        let cross = best_heading.cos() * (y - best_foot.1) - best_heading.sin() * (x - best_foot.0);
+        let cross = best_heading.0 * (y - best_foot.1) - best_heading.1 * (x - best_foot.0);
         let dist = best_d2.sqrt();
         (best_s, if cross < 0.0 { -dist } else { dist })
     }
