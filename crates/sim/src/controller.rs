@@ -111,7 +111,8 @@ impl PlanReference {
         if s_m.len() < 2 {
             return Err(SimError::ReferenceTooShort { len: s_m.len() });
         }
-        for (i, s) in s_m.iter().enumerate() {
+        // The field is named only for the first bad point: no formatting per replan.
+        if let Some((i, s)) = s_m.iter().enumerate().find(|(_, s)| !s.is_finite()) {
             finite(&format!("reference.s[{i}]"), *s)?;
         }
         Ok(PlanReference { t0_s, ts_s, s_m })
