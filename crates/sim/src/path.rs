@@ -361,8 +361,22 @@ impl ReferencePath {
     /// `p(s) + d · (-sin ψ(s), cos ψ(s))`.
     pub fn point_offset(&self, s: f64, d: f64) -> (f64, f64) {
         let (x, y) = self.point(s);
-        let psi = self.heading(s);
-        (x - d * psi.sin(), y + d * psi.cos())
+        let (cos, sin) = self.tangent(s);
+        (x - d * sin, y + d * cos)
+    }
+
+    /// `(cos, sin)` of [`ReferencePath::heading`] at `s` (the kept values on segments and
+    /// the end rays).
+    fn tangent(&self, s: f64) -> (f64, f64) {
+        if s < 0.0 {
+            let p = self.first();
+            return (p.cos0, p.sin0);
+        }
+        if s > self.length_m {
+            return self.end.1;
+        }
+        let p = &self.pieces[self.piece_index(s)];
+        p.heading_cos_sin((s - p.s0).min(p.len))
     }
 
     /// Projects (x, y) to (s, d), m: the nearest point of the extended path (see the module
