@@ -10,6 +10,11 @@
 //!
 //! Floats compare to 1e-6 relative (plus 1e-9 absolute), booleans and counts exactly. The
 //! wall-clock solve times are not recorded.
+//!
+//! `tests/golden/metrics_before_warm_start.json` is the record as it stood before the
+//! active-set solve was warm started across replans and factored P as a band: the two
+//! solves agree to their accuracy, not bit for bit, so the current record must agree with
+//! that one by the same rule on every metric the older record holds.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -23,6 +28,26 @@ const SEED: u64 = 7;
 
 fn record_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/metrics.json")
+}
+
+fn read_record(path: &Path) -> BTreeMap<String, Value> {
+    let text = std::fs::read_to_string(path).expect("the golden record exists");
+    serde_json::from_str(&text).expect("valid record")
+}
+
+/// The metrics of `got` that differ from `want`'s, for every metric `want` records.
+fn moved(got: &BTreeMap<String, Value>, want: &BTreeMap<String, Value>) -> Vec<String> {
+    let mut diffs = Vec::new();
+    for (key, want) in want {
+        let got = &got[key];
+        for (metric, w) in want.as_object().expect("object") {
+            let g = &got[metric];
+            if !close(g, w) {
+                diffs.push(format!("{key} {metric}: recorded {w}, now {g}"));
+            }
+        }
+    }
+    diffs
 }
 
 fn current() -> BTreeMap<String, Value> {
@@ -78,22 +103,27 @@ fn shipped_scenarios_match_their_recorded_metrics() {
         std::fs::write(record_path(), text).expect("write record");
         return;
     }
-    let text = std::fs::read_to_string(record_path()).expect("the golden record exists");
-    let recorded: BTreeMap<String, Value> = serde_json::from_str(&text).expect("valid record");
+    let recorded = read_record(&record_path());
     assert_eq!(
         recorded.keys().collect::<Vec<_>>(),
         now.keys().collect::<Vec<_>>(),
         "scenario/plan set changed"
     );
-    let mut diffs = Vec::new();
-    for (key, want) in &recorded {
-        let got = &now[key];
-        for (metric, w) in want.as_object().expect("object") {
-            let g = &got[metric];
-            if !close(g, w) {
-                diffs.push(format!("{key} {metric}: recorded {w}, now {g}"));
-            }
-        }
-    }
+    let diffs = moved(&now, &recorded);
+    assert!(diffs.is_empty(), "metrics moved:\n{}", diffs.join("\n"));
+}
+
+#[test]
+fn record_agrees_with_the_record_before_warm_starts() {
+    let before = read_record(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/metrics_before_warm_start.json"),
+    );
+    let recorded = read_record(&record_path());
+    assert_eq!(
+        before.keys().collect::<Vec<_>>(),
+        recorded.keys().collect::<Vec<_>>(),
+        "scenario/plan set changed"
+    );
+    let diffs = moved(&recorded, &before);
     assert!(diffs.is_empty(), "metrics moved:\n{}", diffs.join("\n"));
 }
