@@ -19,12 +19,15 @@
 //! H = P + Σ_c 2 μ_c ∇u_c ∇u_cᵀ,   q̃ = q - Σ_c 2 μ_c (∇u_cᵀx̄) ∇u_c
 //! ```
 //!
-//! with P's banded Cholesky factorization ([`crate::band`]), `H⁻¹` by the Woodbury identity
-//! (the cones' curvature is of rank one each), and the multipliers from the Schur complement
-//! `S = E H⁻¹ Eᵀ` of the k equality rows E, every row of E sparse (a row's terms, a cone's
-//! `∇G`); with only rows H = P and it is one exact solve. `P⁻¹` of every row's and cone
-//! part's gradient is solved once per solve, when it enters the working set, and kept: a
-//! step costs the Schur complement, not new factorizations. Every row is a linear function of at most four variables,
+//! with P's banded Cholesky factorization ([`crate::band`]) and the multipliers from the
+//! Schur complement `E P⁻¹ Eᵀ` of the working rows, whose Cholesky factor is kept across
+//! steps: a row that enters appends one row to it, a row that leaves is removed by a
+//! rank-one update. With only rows that is one exact solve. With cones every Newton
+//! iteration borders that factor by the cones' linearized rows and, for a cone with
+//! `μ > 0`, a row whose curvature `2μ ξ²` enters as `1/(2μ)` on the border's diagonal (the
+//! Woodbury identity in bordered form: the cones' curvature is of rank one each). `P⁻¹` of
+//! every row's and cone part's gradient is solved once per solve, when it is first needed,
+//! and kept: a step costs small dense updates, not new factorizations. Every row is a linear function of at most four variables,
 //! whatever it expresses: the solve knows rows only by their terms and bounds.
 //!
 //! The outer loop drops the member with the most negative multiplier, else adds the most
@@ -42,11 +45,12 @@
 //! member found again by what it expresses and where (its kind, branch and support index,
 //! shifted by the pinned steps). A guess that is right costs one solve; a wrong one is
 //! corrected by the same loop (or dropped, when it is dependent). The answer does not depend
-//! on the guess: the working set is kept sorted, a working set with rows only has one exact
-//! solve, and the final working set with cones is solved once more by Newton's method from
-//! the unconstrained minimizer with zero multipliers (during the search Newton continues from
-//! the current point), so the returned point is a function of the final working set alone,
-//! which the certificate makes the optimal one.
+//! on the guess: unless the factor of the final working set was built by adding its rows in
+//! sorted order only and there is no cone, the final working set is factored once more in
+//! sorted order and solved (with cones, by Newton's method from the unconstrained minimizer
+//! with zero multipliers; during the search Newton continues from the current point), so
+//! the returned point is a function of the final working set alone, which the certificate
+//! makes the optimal one.
 
 use crate::band::Band;
 use crate::constraints::{Constraints, Kind};
