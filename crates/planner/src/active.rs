@@ -1,5 +1,5 @@
 //! The certified active-set solve: the optimum of the problem without an interior-point
-//! method, with a Karush-Kuhn-Tucker certificate, or `None`.
+//! method, with a Karush-Kuhn-Tucker certificate, or the reason why there is none.
 //!
 //! With the risk term off the problem is `min ½ xᵀPx + qᵀx` s.t. `a_rᵀx <= b_r` for every
 //! linear row r and the Plan-Z cones `t_c(x) >= ‖(u_c(x), w_c(x))‖`, with P positive definite
@@ -19,37 +19,55 @@
 //! H = P + Σ_c 2 μ_c ∇u_c ∇u_cᵀ,   q̃ = q - Σ_c 2 μ_c (∇u_cᵀx̄) ∇u_c
 //! ```
 //!
-//! with `H⁻¹` from P's factorization and the Woodbury identity, the multipliers from the
-//! Schur complement `S = E H⁻¹ Eᵀ` of the k equality rows E; with only rows it is one exact
-//! solve. The outer loop drops the member with the most negative multiplier, else adds the
-//! most violated rows and cones (the worse half of the violated ones, at most [`BATCH`] at
-//! once, most violated first; a batch that makes the working set dependent is cut back to
-//! its most violated member). A point is returned only when the KKT conditions of the full
-//! problem hold: every row and cone satisfied to a thousandth of the acceptance tolerance,
-//! every multiplier nonnegative, the members of the working set active, and the stationarity
-//! residual `Px + q + Σ λ_r a_r + Σ μ_c ∇G_c(x)` below [`STAT_TOL`] relative to the gradient's
-//! terms. The problem is convex, so that point is its optimum. Anything else (dependent rows,
-//! Newton not converging, no certificate within [`MAX_STEPS`] changes) returns `None` and the
-//! interior-point solve takes over. The working set starts empty and depends on the request
-//! only, so the answer does not depend on earlier replans.
+//! with P's banded Cholesky factorization ([`crate::band`]) and the multipliers from the
+//! Schur complement `E P⁻¹ Eᵀ` of the working rows, whose Cholesky factor is kept across
+//! steps: a row that enters appends one row to it, a row that leaves is removed by a
+//! rank-one update. With only rows that is one exact solve. With cones every Newton
+//! iteration borders that factor by the cones' linearized rows and, for a cone with
+//! `μ > 0`, a row whose curvature `2μ ξ²` enters as `1/(2μ)` on the border's diagonal (the
+//! Woodbury identity in bordered form: the cones' curvature is of rank one each). `P⁻¹` of
+//! every row's and cone part's gradient is solved once per solve, when it is first needed,
+//! and kept: a step costs small dense updates, not new factorizations. Every row is a linear function of at most four variables,
+//! whatever it expresses: the solve knows rows only by their terms and bounds.
+//!
+//! The outer loop drops the member with the most negative multiplier, else adds the most
+//! violated rows and cones (the worse half of the violated ones, at most [`BATCH`] at once; a
+//! batch that makes the working set dependent is cut back to its most violated member). A
+//! point is returned only when the KKT conditions of the full problem hold: every row and
+//! cone satisfied to a thousandth of the acceptance tolerance, every multiplier nonnegative,
+//! the members of the working set active, and the stationarity residual `Px + q + Σ λ_r a_r +
+//! Σ μ_c ∇G_c(x)` below [`STAT_TOL`] relative to the gradient's terms. The problem is convex,
+//! so that point is its optimum. Anything else (dependent rows, Newton not converging, no
+//! certificate within [`MAX_STEPS`] changes) is a [`NoCertificate`] and the interior-point
+//! solve takes over.
+//!
+//! **Warm start.** The loop may start from a guessed working set: the previous plan's, each
+//! member found again by what it expresses and where (its kind, branch and support index,
+//! shifted by the pinned steps). A guess that is right costs one solve; a wrong one is
+//! corrected by the same loop (or dropped, when it is dependent). The answer does not depend
+//! on the guess: unless the factor of the final working set was built by adding its rows in
+//! sorted order only and there is no cone, the final working set is factored once more in
+//! sorted order and solved (with cones, by Newton's method from the unconstrained minimizer
+//! with zero multipliers; during the search Newton continues from the current point), so
+//! the returned point is a function of the final working set alone, which the certificate
+//! makes the optimal one.
 
-use clarabel::qdldl::QDLDLFactorisation;
-use nalgebra::{DMatrix, DVector};
-
-use crate::constraints::Constraints;
+use crate::band::Band;
+use crate::constraints::{Constraints, Kind};
 use crate::grid::Lin;
 
 /// Working-set changes before the interior-point solve takes over.
 pub(crate) const MAX_STEPS: usize = 60;
-
-/// Spare vectors a solve keeps for the next one.
-const POOL_SIZE: usize = 256;
 
 /// Most rows or cones added to the working set in one step.
 const BATCH: usize = 8;
 
 /// Newton iterations per working set.
 const NEWTON_STEPS: usize = 12;
+
+/// Newton's method has converged when its step is below this, relative to the point's size
+/// (with every working cone active).
+const NEWTON_TOL: f64 = 1e-7;
 
 /// A row or cone counts as satisfied when it exceeds its bound by at most this, relative to
 /// the magnitude of its terms (a thousandth of the acceptance tolerance).
@@ -61,6 +79,28 @@ const DUAL_TOL: f64 = 1e-10;
 /// Largest stationarity residual, relative to the largest term of the gradient,
 /// `1 + max |q| + max |Px| + max |λ a|` (the accuracy of the factorization of P).
 pub(crate) const STAT_TOL: f64 = 1e-8;
+
+/// Most terms of one equality row: a row's four, or a cone's `∇G` over the union of its
+/// parts' terms.
+const TERMS: usize = 12;
+
+/// Why the active-set solve returned no certificate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NoCertificate {
+    /// It does not apply: the risk term is on, a branch weight is 0 (P is singular), a cone
+    /// is not of the Plan-Z shape, or P's factorization failed.
+    NotApplicable,
+    /// The working set became linearly dependent (its Schur complement is not positive
+    /// definite) and no smaller batch was left to try.
+    Dependent,
+    /// Newton's method on a working set with cones did not converge.
+    Newton,
+    /// More than `MAX_STEPS` working-set changes.
+    Steps,
+    /// Every row and cone holds, but a member of the working set is not active or the
+    /// stationarity residual is above its tolerance.
+    Kkt,
+}
 
 /// The objective's data: P (upper triangle, CSC), q, and the unconstrained minimizer.
 pub(crate) struct Objective<'a> {
@@ -94,16 +134,81 @@ impl Objective<'_> {
 
 /// A member of the working set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-enum Member {
+pub(crate) enum Member {
+    /// A linear row, by index.
     Row(usize),
+    /// A cone, by index.
     Cone(usize),
 }
 
-/// A linear function's gradient as a dense vector.
-fn dense(lin: &Lin, out: &mut [f64]) {
-    out.fill(0.0);
-    for (c, a) in lin.terms() {
-        out[c] += a;
+/// What a member of a working set expresses, to find it again in the next problem.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Key {
+    Row {
+        kind: Kind,
+        branch: usize,
+        index: usize,
+    },
+    Cone {
+        kind: Kind,
+        index: usize,
+    },
+}
+
+/// A remembered working set: the problem family it belongs to, the shared points of the plan
+/// it solved (absolute, `s_P..=s_2P`) and its members.
+#[derive(Debug, Default)]
+struct Memory {
+    family: u64,
+    used: u64,
+    shared: Vec<f64>,
+    keys: Vec<Key>,
+}
+
+/// Working sets remembered for warm starts, one per problem family.
+const MEMORIES: usize = 4;
+
+/// A sparse equality row: its terms and right-hand side.
+#[derive(Debug, Clone, Copy)]
+struct Sparse {
+    len: usize,
+    cols: [usize; TERMS],
+    coefs: [f64; TERMS],
+}
+
+impl Sparse {
+    const EMPTY: Sparse = Sparse {
+        len: 0,
+        cols: [0; TERMS],
+        coefs: [0.0; TERMS],
+    };
+
+    fn of(lin: &Lin) -> Sparse {
+        let mut s = Sparse::EMPTY;
+        s.add(lin, 1.0);
+        s
+    }
+
+    /// Adds `scale` times the variable part of `lin`.
+    fn add(&mut self, lin: &Lin, scale: f64) {
+        for (c, a) in lin.terms() {
+            match self.cols[..self.len].iter().position(|&k| k == c) {
+                Some(k) => self.coefs[k] += scale * a,
+                None => {
+                    self.cols[self.len] = c;
+                    self.coefs[self.len] = scale * a;
+                    self.len += 1;
+                }
+            }
+        }
+    }
+
+    fn dot(&self, v: &[f64]) -> f64 {
+        self.cols[..self.len]
+            .iter()
+            .zip(&self.coefs[..self.len])
+            .map(|(&c, &a)| a * v[c])
+            .sum()
     }
 }
 
@@ -119,136 +224,422 @@ fn plan_z_shaped(parts: &[Lin; 3]) -> bool {
     t.len == w.len && t.terms().zip(w.terms()).all(|(a, b)| a == b)
 }
 
-/// Reusable buffers of the active-set solve.
+/// Reusable buffers of the active-set solve; after the first solves of a layout none of its
+/// calls allocates.
 #[derive(Default)]
 pub(crate) struct ActiveSet {
+    /// The working set, sorted, and the multipliers in its order (after each solve).
     work: Vec<Member>,
-    /// Equality rows of the current Newton step (dense) and their right-hand sides.
-    rows: Vec<Vec<f64>>,
-    rhs: Vec<f64>,
-    /// `H⁻¹ e` of each equality row.
-    z: Vec<Vec<f64>>,
-    /// `∇u` and `P⁻¹∇u` of the working cones with a positive multiplier, and `2μ`.
-    wu: Vec<Vec<f64>>,
-    pwu: Vec<Vec<f64>>,
-    coef: Vec<f64>,
-    /// Multipliers of the working set, in its order.
     mult: Vec<f64>,
-    tmp: Vec<f64>,
+    /// Whether each row or cone is in the working set.
+    in_rows: Vec<bool>,
+    in_cones: Vec<bool>,
+    /// The working rows in the order of the factor `lead_l`, and their multipliers.
+    lead: Vec<usize>,
+    lead_nu: Vec<f64>,
+    /// The Cholesky factor of `E P⁻¹ Eᵀ` of the working rows (row-major, stride `stride`).
+    lead_l: Vec<f64>,
+    stride: usize,
+    /// Whether `lead_l` was built by appending rows in sorted order only.
+    lead_sorted: bool,
+    /// The working cones, sorted, and their multipliers.
+    cones: Vec<usize>,
+    cone_mu: Vec<f64>,
+    /// The rows and cones added by the last batch, most violated first.
+    batch: Vec<Member>,
+    /// The guessed working set of a warm start.
+    guess: Vec<Member>,
+    /// The bordering rows of a Newton iteration with cones: sparse rows, `P⁻¹` of each
+    /// (`m × nvar`), the extra diagonal (`1/(2μ)` of a curvature row), right-hand sides.
+    border: Vec<Sparse>,
+    border_z: Vec<f64>,
+    border_d: Vec<f64>,
+    border_f: Vec<f64>,
+    /// `L⁻¹ S_lead,border` (`m × k`) and the factor of the border's Schur block (`m × m`).
+    border_b: Vec<f64>,
+    border_l: Vec<f64>,
+    /// Right-hand sides and solutions.
+    g: Vec<f64>,
+    h: Vec<f64>,
+    /// `P⁻¹ ∇f` of the rows and cone parts met so far in this solve: the slot of each
+    /// (rows, then three per cone) and the data.
+    cache_slot: Vec<u32>,
+    cache: Vec<f64>,
+    /// `x_q`, the point before an update, scratch rows.
+    xq: Vec<f64>,
     grad: Vec<f64>,
-    /// Spare vectors.
-    pool: Vec<Vec<f64>>,
+    row: Vec<f64>,
+    /// The point and multipliers before the final solve.
+    last_x: Vec<f64>,
+    last_work: Vec<Member>,
+    last_mult: Vec<f64>,
     /// The violated rows and cones of a step, with their relative excess.
     candidates: Vec<(Member, f64)>,
-    /// The point before the last batch was added.
-    last_x: Vec<f64>,
-    /// Largest term `|λ a|` of the last stationarity check.
-    constraint_force: f64,
-    /// `P⁻¹ a_r` of the rows met so far in this solve.
-    cache: Vec<Option<Vec<f64>>>,
+    /// Remembered working sets.
+    memories: Vec<Memory>,
+    clock: u64,
 }
 
-fn take(pool: &mut Vec<Vec<f64>>, n: usize) -> Vec<f64> {
-    let mut v = pool.pop().unwrap_or_default();
-    v.clear();
-    v.resize(n, 0.0);
-    v
+/// Where Newton's method on a working set with cones starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Start {
+    /// From the current point and multipliers (0 for new members): the search.
+    Path,
+    /// From the unconstrained minimizer with zero multipliers: the returned point, a
+    /// function of the working set alone.
+    Canonical,
 }
+
+/// No cached `P⁻¹ a_r`.
+const UNCACHED: u32 = u32::MAX;
+
+/// A new row whose pivot in the factor of `E P⁻¹ Eᵀ` is below this fraction of its diagonal
+/// entry is linearly dependent on the working rows.
+const DEPENDENT: f64 = 1e-12;
 
 impl ActiveSet {
-    /// The optimum into `x` and the number of working-set changes, or `None` when no
-    /// certificate was found (see the module docs). `ldl` factors P exactly (no
-    /// regularization).
+    /// The optimum into `x` and the number of working-set changes, or why there is no
+    /// certificate (see the module docs). `p` is P's factorization (exact, no
+    /// regularization); the solve starts from the working set [`ActiveSet::recall`] guessed.
     pub fn solve(
         &mut self,
-        ldl: &mut QDLDLFactorisation<f64>,
+        p: &mut Band,
         obj: &Objective<'_>,
         cons: &Constraints,
         x: &mut Vec<f64>,
-    ) -> Option<usize> {
+    ) -> Result<usize, NoCertificate> {
         if !cons.cones.iter().all(|c| plan_z_shaped(&c.parts)) {
-            return None;
+            return Err(NoCertificate::NotApplicable);
         }
-        self.work.clear();
-        self.mult.clear();
-        self.cache_clear(cons.rows.len());
+        let nvar = obj.x0.len();
         x.clear();
         x.extend_from_slice(obj.x0);
-        let mut added = 0;
-        self.last_x.clear();
-        self.last_x.extend_from_slice(x);
+        // The previous solve's members index its own problem: forget them first.
+        self.lead.clear();
+        self.cones.clear();
+        self.in_rows.clear();
+        self.in_rows.resize(cons.rows.len(), false);
+        self.in_cones.clear();
+        self.in_cones.resize(cons.cones.len(), false);
+        self.cache_slot.clear();
+        self.cache_slot
+            .resize(cons.rows.len() + 3 * cons.cones.len(), UNCACHED);
+        self.cache.clear();
+        self.stride = nvar + 3 * cons.cones.len() + 1;
+        self.clear_work();
+        let mut warm = !self.guess.is_empty();
+        for k in 0..self.guess.len() {
+            let m = self.guess[k];
+            self.add(p, cons, m, nvar);
+        }
+        self.guess.clear();
         for step in 0..=MAX_STEPS {
-            if self.newton(ldl, obj, cons, x).is_none() {
-                // A batch that made the working set dependent: keep its most violated member.
-                if added <= 1 {
-                    return None;
+            if let Err(fail) = self.solve_working(p, obj, cons, x, Start::Path) {
+                if warm {
+                    // A guess that does not solve: start cold.
+                    warm = false;
+                    self.clear_work();
+                    x.copy_from_slice(obj.x0);
+                    continue;
                 }
-                self.work.truncate(self.work.len() + 1 - added);
-                self.mult.truncate(self.work.len());
-                added = 1;
-                x.copy_from_slice(&self.last_x);
+                // A batch that made the working set dependent: keep its most violated member.
+                if fail != NoCertificate::Dependent || self.batch.len() <= 1 {
+                    return Err(fail);
+                }
+                for k in 1..self.batch.len() {
+                    let m = self.batch[k];
+                    self.drop_member(m);
+                }
+                self.batch.truncate(1);
                 continue;
             }
-            self.last_x.clear();
-            self.last_x.extend_from_slice(x);
+            warm = false;
+            // Every member with a negative multiplier leaves at once.
             let largest = self.mult.iter().fold(1.0_f64, |m, l| m.max(l.abs()));
-            let negative = self
-                .mult
-                .iter()
-                .enumerate()
-                .filter(|(_, &l)| l < -DUAL_TOL * largest)
-                .min_by(|a, b| a.1.total_cmp(b.1))
-                .map(|(j, _)| j);
-            if let Some(j) = negative {
-                self.work.remove(j);
-                self.mult.remove(j);
+            let mut dropped = false;
+            for j in 0..self.work.len() {
+                if self.mult[j] < -DUAL_TOL * largest {
+                    let m = self.work[j];
+                    self.drop_member(m);
+                    dropped = true;
+                }
+            }
+            if dropped {
+                self.batch.clear();
                 continue;
             }
-            let row_excess = cons
-                .rows
-                .iter()
-                .enumerate()
-                .filter(|(r, _)| !self.work.contains(&Member::Row(*r)))
-                .map(|(r, row)| {
-                    let (excess, scale) = row.excess(x);
-                    (Member::Row(r), excess / scale)
-                });
-            let cone_excess = cons
-                .cones
-                .iter()
-                .enumerate()
-                .filter(|(c, _)| !self.work.contains(&Member::Cone(*c)))
-                .map(|(c, cone)| {
-                    let (g, scale) = cone_value(&cone.parts, x);
-                    // G <= 0 with t >= 0; a point with t < 0 violates the cone outright.
-                    let t = cone.parts[0].eval(x);
-                    let excess = if t < 0.0 { 1.0 } else { g / (1.0 + scale) };
-                    (Member::Cone(c), excess)
-                });
             self.candidates.clear();
-            self.candidates.extend(
-                row_excess
-                    .chain(cone_excess)
-                    .filter(|&(_, e)| e > FEAS_TOL || e.is_nan()),
-            );
+            for (r, row) in cons.rows.iter().enumerate() {
+                if self.in_rows[r] {
+                    continue;
+                }
+                // The scale only matters for a row beyond its bound.
+                let over = row.lin.eval(x) - row.upper;
+                if over <= 0.0 {
+                    continue;
+                }
+                let (excess, scale) = row.excess(x);
+                let e = excess / scale;
+                if e > FEAS_TOL || e.is_nan() {
+                    self.candidates.push((Member::Row(r), e));
+                }
+            }
+            for (c, cone) in cons.cones.iter().enumerate() {
+                if self.in_cones[c] {
+                    continue;
+                }
+                let (g, scale) = cone_value(&cone.parts, x);
+                // G <= 0 with t >= 0; a point with t < 0 violates the cone outright.
+                let t = cone.parts[0].eval(x);
+                let e = if t < 0.0 { 1.0 } else { g / (1.0 + scale) };
+                if e > FEAS_TOL || e.is_nan() {
+                    self.candidates.push((Member::Cone(c), e));
+                }
+            }
             if self.candidates.is_empty() {
-                return (self.members_active(cons, x) && self.stationary(obj, cons, x))
-                    .then_some(step);
+                self.canonical(p, obj, cons, x, nvar);
+                return if self.certified(obj, cons, x) {
+                    Ok(step)
+                } else {
+                    Err(NoCertificate::Kkt)
+                };
             }
             if step == MAX_STEPS {
-                return None;
+                return Err(NoCertificate::Steps);
             }
             // The most violated half of the violated rows and cones (at most BATCH), most
-            // violated first.
+            // violated first; a row dependent on the working rows waits (the first of a
+            // batch that is dependent ends the solve).
             self.candidates
-                .sort_by(|a, b| b.1.total_cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
-            added = self.candidates.len().div_ceil(2).min(BATCH);
-            for &(m, _) in &self.candidates[..added] {
-                self.work.push(m);
-                self.mult.push(0.0);
+                .sort_unstable_by(|a, b| b.1.total_cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
+            let wanted = self.candidates.len().div_ceil(2).min(BATCH);
+            self.batch.clear();
+            for k in 0..wanted {
+                let m = self.candidates[k].0;
+                if self.add(p, cons, m, nvar) {
+                    self.batch.push(m);
+                } else if k == 0 {
+                    return Err(NoCertificate::Dependent);
+                }
             }
         }
-        None
+        Err(NoCertificate::Steps)
+    }
+
+    /// Empties the working set.
+    fn clear_work(&mut self) {
+        for &r in &self.lead {
+            self.in_rows[r] = false;
+        }
+        for &c in &self.cones {
+            self.in_cones[c] = false;
+        }
+        self.lead.clear();
+        self.lead_nu.clear();
+        self.lead_l.clear();
+        self.lead_sorted = true;
+        self.cones.clear();
+        self.cone_mu.clear();
+        self.work.clear();
+        self.mult.clear();
+        self.batch.clear();
+    }
+
+    /// The point of the final working set alone: the factor of its rows built again in
+    /// sorted order and, with cones, Newton's method from the unconstrained minimizer
+    /// (see the module docs); the search's point stays when that does not certify.
+    fn canonical(
+        &mut self,
+        p: &mut Band,
+        obj: &Objective<'_>,
+        cons: &Constraints,
+        x: &mut [f64],
+        nvar: usize,
+    ) {
+        if self.lead_sorted && self.cones.is_empty() {
+            return;
+        }
+        self.last_x.clear();
+        self.last_x.extend_from_slice(x);
+        self.last_work.clear();
+        self.last_work.extend_from_slice(&self.work);
+        self.last_mult.clear();
+        self.last_mult.extend_from_slice(&self.mult);
+        // The working set, sorted: its rows first, then its cones.
+        self.clear_work();
+        let mut ok = true;
+        for k in 0..self.last_work.len() {
+            let m = self.last_work[k];
+            ok &= self.add(p, cons, m, nvar);
+        }
+        if ok
+            && self
+                .solve_working(p, obj, cons, x, Start::Canonical)
+                .is_ok()
+            && self.certified(obj, cons, x)
+        {
+            return;
+        }
+        x.copy_from_slice(&self.last_x);
+        self.work.clear();
+        self.work.extend_from_slice(&self.last_work);
+        self.mult.clear();
+        self.mult.extend_from_slice(&self.last_mult);
+    }
+
+    /// Adds a row or cone to the working set; for a row, extends the factor of
+    /// `E P⁻¹ Eᵀ` by its row. False (nothing added) when the row is linearly dependent on
+    /// the working rows.
+    fn add(&mut self, p: &mut Band, cons: &Constraints, m: Member, nvar: usize) -> bool {
+        match m {
+            Member::Cone(c) => {
+                if !self.in_cones[c] {
+                    let at = self.cones.partition_point(|&k| k < c);
+                    self.cones.insert(at, c);
+                    self.cone_mu.insert(at, 0.0);
+                    self.in_cones[c] = true;
+                    for (part, lin) in cons.cones[c].parts.iter().enumerate() {
+                        self.gradient_slot(p, cons.rows.len() + 3 * c + part, lin, nvar);
+                    }
+                }
+                true
+            }
+            Member::Row(r) => {
+                if self.in_rows[r] {
+                    return true;
+                }
+                let slot = self.gradient_slot(p, r, &cons.rows[r].lin, nvar);
+                let k = self.lead.len();
+                let st = self.stride;
+                let e = Sparse::of(&cons.rows[r].lin);
+                // The new row of S: e_jᵀ P⁻¹ e_r for the working rows j, and its diagonal.
+                let z = &self.cache[slot * nvar..(slot + 1) * nvar];
+                let diag = e.dot(z);
+                self.row.clear();
+                for j in 0..k {
+                    let ej = Sparse::of(&cons.rows[self.lead[j]].lin);
+                    self.row.push(ej.dot(z));
+                }
+                // Forward substitution with the factor.
+                for j in 0..k {
+                    let mut v = self.row[j];
+                    for l in 0..j {
+                        v -= self.lead_l[j * st + l] * self.row[l];
+                    }
+                    self.row[j] = v / self.lead_l[j * st + j];
+                }
+                let pivot = diag - self.row.iter().map(|v| v * v).sum::<f64>();
+                if !pivot.is_finite() || pivot <= DEPENDENT * diag.abs() {
+                    return false;
+                }
+                if self.lead_l.len() < (k + 1) * st {
+                    self.lead_l.resize((k + 1) * st, 0.0);
+                }
+                self.lead_l[k * st..k * st + k].copy_from_slice(&self.row);
+                self.lead_l[k * st + k] = pivot.sqrt();
+                if self.lead.last().is_some_and(|&last| last > r) {
+                    self.lead_sorted = false;
+                }
+                self.lead.push(r);
+                self.lead_nu.push(0.0);
+                self.in_rows[r] = true;
+                true
+            }
+        }
+    }
+
+    /// Removes a row (with a rank-one update of the factor) or a cone from the working set.
+    fn drop_member(&mut self, m: Member) {
+        match m {
+            Member::Cone(c) => {
+                if let Ok(at) = self.cones.binary_search(&c) {
+                    self.cones.remove(at);
+                    self.cone_mu.remove(at);
+                    self.in_cones[c] = false;
+                }
+            }
+            Member::Row(r) => {
+                let Some(p) = self.lead.iter().position(|&l| l == r) else {
+                    return;
+                };
+                let (k, st) = (self.lead.len(), self.stride);
+                // Rows below p lose column p: L22 L22ᵀ + l lᵀ with l that column.
+                self.row.clear();
+                for i in p + 1..k {
+                    self.row.push(self.lead_l[i * st + p]);
+                }
+                for i in p + 1..k {
+                    for j in 0..p {
+                        self.lead_l[(i - 1) * st + j] = self.lead_l[i * st + j];
+                    }
+                    for j in p + 1..=i {
+                        self.lead_l[(i - 1) * st + j - 1] = self.lead_l[i * st + j];
+                    }
+                }
+                // Rank-one update of the trailing block (rows and columns p..k-1).
+                for t in 0..k - 1 - p {
+                    let d = p + t;
+                    let (l, v) = (self.lead_l[d * st + d], self.row[t]);
+                    let rr = l.hypot(v);
+                    let (c, s) = (rr / l, v / l);
+                    self.lead_l[d * st + d] = rr;
+                    for u in t + 1..k - 1 - p {
+                        let i = p + u;
+                        let lid = (self.lead_l[i * st + d] + s * self.row[u]) / c;
+                        self.row[u] = c * self.row[u] - s * lid;
+                        self.lead_l[i * st + d] = lid;
+                    }
+                }
+                self.lead.remove(p);
+                self.lead_nu.remove(p);
+                self.lead_l.truncate((k - 1) * st);
+                self.in_rows[r] = false;
+                self.lead_sorted = false;
+            }
+        }
+    }
+
+    /// The working set, sorted, with its multipliers, from the rows and cones.
+    fn sync(&mut self) {
+        self.work.clear();
+        self.mult.clear();
+        for (j, &r) in self.lead.iter().enumerate() {
+            self.work.push(Member::Row(r));
+            self.mult.push(self.lead_nu[j]);
+        }
+        for (j, &c) in self.cones.iter().enumerate() {
+            self.work.push(Member::Cone(c));
+            self.mult.push(self.cone_mu[j]);
+        }
+        // Sort the pairs by member (rows first, by index; then cones).
+        for i in 1..self.work.len() {
+            let mut j = i;
+            while j > 0 && self.work[j - 1] > self.work[j] {
+                self.work.swap(j - 1, j);
+                self.mult.swap(j - 1, j);
+                j -= 1;
+            }
+        }
+    }
+
+    /// The KKT certificate at `x`: every row and cone satisfied, every multiplier
+    /// nonnegative, every member active, stationarity.
+    fn certified(&mut self, obj: &Objective<'_>, cons: &Constraints, x: &[f64]) -> bool {
+        let largest = self.mult.iter().fold(1.0_f64, |m, l| m.max(l.abs()));
+        let feasible = cons.rows.iter().all(|row| {
+            let over = row.lin.eval(x) - row.upper;
+            over <= 0.0 || {
+                let (excess, scale) = row.excess(x);
+                excess / scale <= FEAS_TOL
+            }
+        }) && cons.cones.iter().all(|cone| {
+            let (g, scale) = cone_value(&cone.parts, x);
+            cone.parts[0].eval(x) >= 0.0 && g / (1.0 + scale) <= FEAS_TOL
+        });
+        feasible
+            && self.mult.iter().all(|&l| l >= -DUAL_TOL * largest)
+            && self.members_active(cons, x)
+            && self.stationary(obj, cons, x)
     }
 
     /// Every member of the working set holds as an equality (to [`FEAS_TOL`]).
@@ -265,18 +656,6 @@ impl ActiveSet {
         })
     }
 
-    /// Empties the cache of `P⁻¹ a_r` for a problem of `rows` rows, keeping at most
-    /// [`POOL_SIZE`] spare vectors.
-    fn cache_clear(&mut self, rows: usize) {
-        for slot in &mut self.cache {
-            if let Some(v) = slot.take() {
-                self.pool.push(v);
-            }
-        }
-        self.pool.truncate(POOL_SIZE);
-        self.cache.resize_with(rows, || None);
-    }
-
     /// Cones in the working set of the last solve.
     pub fn active_cones(&self) -> usize {
         self.work
@@ -285,162 +664,207 @@ impl ActiveSet {
             .count()
     }
 
-    /// Newton's method on the working set from `x` (see the module docs); leaves the point
-    /// in `x` and the multipliers in `self.mult`. `None` when a Schur complement is not
-    /// positive definite or the iteration does not converge.
-    fn newton(
+    /// The cache slot of `P⁻¹ ∇f` for a row or a cone part, solved on first use: rows by
+    /// index, a cone's parts `(t, u, w)` after every row.
+    fn gradient_slot(&mut self, p: &mut Band, key: usize, lin: &Lin, nvar: usize) -> usize {
+        let slot = self.cache_slot[key];
+        if slot != UNCACHED {
+            return slot as usize;
+        }
+        let at = self.cache.len();
+        self.cache.resize(at + nvar, 0.0);
+        let out = &mut self.cache[at..at + nvar];
+        for (c, a) in lin.terms() {
+            out[c] += a;
+        }
+        p.solve(out);
+        let slot = at / nvar;
+        self.cache_slot[key] = u32::try_from(slot).unwrap_or(UNCACHED);
+        slot
+    }
+
+    /// The working set's equality-constrained problem (see the module docs): with rows only
+    /// one exact solve with the factor of `E P⁻¹ Eᵀ`; with cones Newton's method, each
+    /// iteration bordering that factor by the cones' linearized rows and, for a cone with
+    /// `μ > 0`, a row `ξ = ∇uᵀx` whose curvature `2μ ξ²` enters as `1/(2μ)` on the
+    /// border's diagonal (the Woodbury identity in bordered form). Every solve is one with P
+    /// of a gradient kept for the whole solve. Leaves the point in `x` and the multipliers
+    /// in the working set's order.
+    fn solve_working(
         &mut self,
-        ldl: &mut QDLDLFactorisation<f64>,
+        _p: &mut Band,
         obj: &Objective<'_>,
         cons: &Constraints,
         x: &mut [f64],
-    ) -> Option<()> {
+        start: Start,
+    ) -> Result<(), NoCertificate> {
         let nvar = x.len();
-        let linear = self.work.iter().all(|m| matches!(m, Member::Row(_)));
+        let rows = cons.rows.len();
+        let (k, st) = (self.lead.len(), self.stride);
+        if start == Start::Canonical || self.cones.is_empty() {
+            self.cone_mu.iter_mut().for_each(|m| *m = 0.0);
+            x.copy_from_slice(obj.x0);
+        }
+        self.xq.resize(nvar, 0.0);
         for _ in 0..NEWTON_STEPS {
-            // The rank-one Hessian terms of the working cones with μ > 0.
-            let mut pool = std::mem::take(&mut self.pool);
-            pool.append(&mut self.wu);
-            pool.append(&mut self.pwu);
-            pool.append(&mut self.rows);
-            pool.append(&mut self.z);
-            self.coef.clear();
-            self.rhs.clear();
-            for (m, &mu) in self.work.iter().zip(&self.mult) {
-                if let (Member::Cone(c), true) = (m, mu > 0.0) {
-                    let mut wu = take(&mut pool, nvar);
-                    dense(&cons.cones[*c].parts[1], &mut wu);
-                    let mut pwu = wu.clone();
-                    ldl.solve(&mut pwu);
-                    self.wu.push(wu);
-                    self.pwu.push(pwu);
-                    self.coef.push(2.0 * mu);
+            // x_q = -P⁻¹ q̃ = x0 + Σ 2μ (∇uᵀx̄) P⁻¹∇u; the border rows.
+            self.xq.copy_from_slice(obj.x0);
+            self.border.clear();
+            self.border_d.clear();
+            self.border_f.clear();
+            self.border_z.clear();
+            for j in 0..self.cones.len() {
+                let (c, mu) = (self.cones[j], self.cone_mu[j]);
+                if mu > 0.0 {
+                    let u = &cons.cones[c].parts[1];
+                    let s = 2.0 * mu * (u.eval(x) - u.constant);
+                    let at = self.cache_slot[rows + 3 * c + 1] as usize * nvar;
+                    let g = &self.cache[at..at + nvar];
+                    self.xq.iter_mut().zip(g).for_each(|(v, g)| *v += s * g);
+                    self.border.push(Sparse::of(u));
+                    self.border_d.push(1.0 / (2.0 * mu));
+                    self.border_f.push(0.0);
+                    self.border_z.extend_from_slice(g);
                 }
             }
-            // Woodbury: H⁻¹v = P⁻¹v - Z M⁻¹ Zᵀv, Z = P⁻¹W, M = D⁻¹ + WᵀZ.
-            let r = self.coef.len();
-            let m_inv = if r > 0 {
-                let mut m = DMatrix::<f64>::zeros(r, r);
-                for i in 0..r {
-                    for j in 0..r {
-                        m[(i, j)] = dot(&self.wu[i], &self.pwu[j]);
-                    }
-                    m[(i, i)] += 1.0 / self.coef[i];
-                }
-                Some(((&m + m.transpose()) * 0.5).cholesky()?)
-            } else {
-                None
-            };
-            // H⁻¹v from y = P⁻¹v: H⁻¹v = y - Z M⁻¹ (Wᵀy), as Zᵀv = WᵀP⁻¹v.
-            let (wu, pwu) = (&self.wu, &self.pwu);
-            let correct = |y: &mut [f64]| {
-                if let Some(chol) = &m_inv {
-                    let wty = DVector::from_iterator(r, wu.iter().map(|w| dot(w, y)));
-                    let c = chol.solve(&wty);
-                    for (z, ci) in pwu.iter().zip(c.iter()) {
-                        y.iter_mut().zip(z).for_each(|(y, z)| *y -= ci * z);
+            for j in 0..self.cones.len() {
+                let c = self.cones[j];
+                let parts = &cons.cones[c].parts;
+                let mut e = Sparse::EMPTY;
+                let at = self.border_z.len();
+                self.border_z.resize(at + nvar, 0.0);
+                for (part, (lin, sign)) in parts.iter().zip([-2.0, 2.0, 2.0]).enumerate() {
+                    let scale = sign * lin.eval(x);
+                    e.add(lin, scale);
+                    let from = self.cache_slot[rows + 3 * c + part] as usize * nvar;
+                    for t in 0..nvar {
+                        self.border_z[at + t] += scale * self.cache[from + t];
                     }
                 }
-            };
-            // q̃ and x_H = -H⁻¹ q̃.
-            let mut xh = take(&mut pool, nvar);
-            xh.copy_from_slice(obj.q);
-            for (w, &c) in wu.iter().zip(&self.coef) {
-                let s = c * dot(w, x);
-                xh.iter_mut().zip(w).for_each(|(q, w)| *q -= s * w);
+                self.border_f.push(e.dot(x) - cone_value(parts, x).0);
+                self.border_d.push(0.0);
+                self.border.push(e);
             }
-            ldl.solve(&mut xh);
-            correct(&mut xh);
-            xh.iter_mut().for_each(|v| *v = -*v);
-            // Equality rows.
-            for m in &self.work {
-                let mut e = take(&mut pool, nvar);
-                let mut z = take(&mut pool, nvar);
-                let f = match *m {
-                    Member::Row(k) => {
-                        let row = &cons.rows[k];
-                        dense(&row.lin, &mut e);
-                        let cached = self.cache[k].get_or_insert_with(|| {
-                            let mut y = take(&mut pool, nvar);
-                            y.copy_from_slice(&e);
-                            ldl.solve(&mut y);
-                            y
-                        });
-                        z.copy_from_slice(cached);
-                        row.upper - row.lin.constant
-                    }
-                    Member::Cone(c) => {
-                        let parts = &cons.cones[c].parts;
-                        self.tmp.clear();
-                        self.tmp.resize(nvar, 0.0);
-                        for (k, sign) in [(0, -2.0), (1, 2.0), (2, 2.0)] {
-                            let value = parts[k].eval(x);
-                            dense(&parts[k], &mut self.tmp);
-                            e.iter_mut()
-                                .zip(&self.tmp)
-                                .for_each(|(e, d)| *e += sign * value * d);
-                        }
-                        z.copy_from_slice(&e);
-                        ldl.solve(&mut z);
-                        dot(&e, x) - cone_value(parts, x).0
-                    }
-                };
-                correct(&mut z);
-                self.rows.push(e);
-                self.z.push(z);
-                self.rhs.push(f);
+            let m = self.border.len();
+            // Right-hand sides: E x_q - f.
+            self.g.clear();
+            for j in 0..k {
+                let row = &cons.rows[self.lead[j]];
+                let e = Sparse::of(&row.lin);
+                self.g
+                    .push(e.dot(&self.xq) - (row.upper - row.lin.constant));
             }
-            let k = self.work.len();
-            let nu = if k > 0 {
-                let mut s = DMatrix::<f64>::zeros(k, k);
-                let mut rhs = DVector::<f64>::zeros(k);
-                for (j, m) in self.work.iter().enumerate() {
-                    let row_dot = |v: &[f64]| match *m {
-                        Member::Row(r) => cons.rows[r].lin.terms().map(|(c, a)| a * v[c]).sum(),
-                        Member::Cone(_) => dot(&self.rows[j], v),
-                    };
-                    rhs[j] = row_dot(&xh) - self.rhs[j];
-                    for l in 0..k {
-                        s[(j, l)] = row_dot(&self.z[l]);
+            self.h.clear();
+            for t in 0..m {
+                self.h.push(self.border[t].dot(&self.xq) - self.border_f[t]);
+            }
+            // The bordered factor: B = L⁻¹ S_lead,border, then the border's block.
+            self.border_b.clear();
+            self.border_b.resize(m * k, 0.0);
+            for t in 0..m {
+                let zt = &self.border_z[t * nvar..(t + 1) * nvar];
+                for j in 0..k {
+                    let e = Sparse::of(&cons.rows[self.lead[j]].lin);
+                    let mut v = e.dot(zt);
+                    for l in 0..j {
+                        v -= self.lead_l[j * st + l] * self.border_b[t * k + l];
                     }
+                    self.border_b[t * k + j] = v / self.lead_l[j * st + j];
                 }
-                ((&s + s.transpose()) * 0.5).cholesky()?.solve(&rhs)
-            } else {
-                DVector::zeros(0)
-            };
-            for (l, z) in nu.iter().zip(&self.z) {
-                xh.iter_mut().zip(z).for_each(|(x, z)| *x -= l * z);
             }
-            if xh.iter().any(|v| !v.is_finite()) {
-                return None;
+            self.border_l.clear();
+            self.border_l.resize(m * m, 0.0);
+            for t in 0..m {
+                for u in 0..=t {
+                    let zu = &self.border_z[u * nvar..(u + 1) * nvar];
+                    let zt = &self.border_z[t * nvar..(t + 1) * nvar];
+                    let a = 0.5 * (self.border[t].dot(zu) + self.border[u].dot(zt));
+                    let b: f64 = (0..k)
+                        .map(|j| self.border_b[t * k + j] * self.border_b[u * k + j])
+                        .sum();
+                    let d = if t == u { self.border_d[t] } else { 0.0 };
+                    self.border_l[t * m + u] = a + d - b;
+                }
             }
-            let moved = xh
+            if !cholesky_factor_lower(&mut self.border_l, m) {
+                return Err(NoCertificate::Dependent);
+            }
+            // Solve [L 0; Bᵀ Lb] [y; w] = [g; h], then the transposed system.
+            for j in 0..k {
+                let mut v = self.g[j];
+                for l in 0..j {
+                    v -= self.lead_l[j * st + l] * self.g[l];
+                }
+                self.g[j] = v / self.lead_l[j * st + j];
+            }
+            for t in 0..m {
+                let bt: f64 = (0..k).map(|j| self.border_b[t * k + j] * self.g[j]).sum();
+                self.h[t] -= bt;
+            }
+            cholesky_solve(&self.border_l, &mut self.h, m);
+            for j in 0..k {
+                let bt: f64 = (0..m).map(|t| self.border_b[t * k + j] * self.h[t]).sum();
+                self.g[j] -= bt;
+            }
+            for j in (0..k).rev() {
+                let mut v = self.g[j];
+                for l in j + 1..k {
+                    v -= self.lead_l[l * st + j] * self.g[l];
+                }
+                self.g[j] = v / self.lead_l[j * st + j];
+            }
+            // x = x_q - Σ ν z.
+            for j in 0..k {
+                let at = self.cache_slot[self.lead[j]] as usize * nvar;
+                let nu = self.g[j];
+                for t in 0..nvar {
+                    self.xq[t] -= nu * self.cache[at + t];
+                }
+            }
+            for t in 0..m {
+                let nu = self.h[t];
+                for (v, z) in self
+                    .xq
+                    .iter_mut()
+                    .zip(&self.border_z[t * nvar..(t + 1) * nvar])
+                {
+                    *v -= nu * z;
+                }
+            }
+            if self.xq.iter().any(|v| !v.is_finite()) {
+                return Err(NoCertificate::Newton);
+            }
+            let moved = self
+                .xq
                 .iter()
                 .zip(x.iter())
                 .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
-            let size = xh.iter().fold(1.0_f64, |m, a| m.max(a.abs()));
-            x.copy_from_slice(&xh);
-            pool.push(xh);
-            self.mult.clear();
-            self.mult.extend(nu.iter());
-            self.pool = pool;
-            if linear {
-                return Some(());
+            let size = self.xq.iter().fold(1.0_f64, |m, a| m.max(a.abs()));
+            x.copy_from_slice(&self.xq);
+            self.lead_nu.copy_from_slice(&self.g);
+            let curved = m - self.cones.len();
+            for j in 0..self.cones.len() {
+                self.cone_mu[j] = self.h[curved + j];
             }
-            if moved <= 1e-10 * size {
-                let active_hold = self.work.iter().all(|m| match *m {
-                    Member::Row(_) => true,
-                    Member::Cone(c) => {
-                        let (g, scale) = cone_value(&cons.cones[c].parts, x);
-                        g.abs() <= FEAS_TOL * (1.0 + scale)
-                    }
+            if self.cones.is_empty() {
+                self.sync();
+                return Ok(());
+            }
+            // Converged: the cones hold and the step is below the accuracy of the solve
+            // (P's conditioning leaves steps of about 1e-9 of the size); the certificate
+            // checks the point itself.
+            if moved <= NEWTON_TOL * size {
+                let active_hold = self.cones.iter().all(|&c| {
+                    let (g, scale) = cone_value(&cons.cones[c].parts, x);
+                    g.abs() <= FEAS_TOL * (1.0 + scale)
                 });
                 if active_hold {
-                    return Some(());
+                    self.sync();
+                    return Ok(());
                 }
             }
         }
-        None
+        Err(NoCertificate::Newton)
     }
 
     /// The stationarity certificate at `x` with the working set's multipliers.
@@ -452,33 +876,155 @@ impl ActiveSet {
         let px = self.grad.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         let qmax = obj.q.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         self.grad.iter_mut().zip(obj.q).for_each(|(g, q)| *g += q);
-        self.constraint_force = 0.0;
+        let mut force = 0.0_f64;
         for (m, &l) in self.work.iter().zip(&self.mult) {
             match *m {
                 Member::Row(k) => {
                     for (c, a) in cons.rows[k].lin.terms() {
                         self.grad[c] += l * a;
-                        self.constraint_force = self.constraint_force.max((l * a).abs());
+                        force = force.max((l * a).abs());
                     }
                 }
                 Member::Cone(c) => {
                     let parts = &cons.cones[c].parts;
-                    for (k, sign) in [(0, -2.0), (1, 2.0), (2, 2.0)] {
-                        let value = parts[k].eval(x);
-                        for (col, a) in parts[k].terms() {
+                    for (part, sign) in parts.iter().zip([-2.0, 2.0, 2.0]) {
+                        let value = part.eval(x);
+                        for (col, a) in part.terms() {
                             let f = l * sign * value * a;
                             self.grad[col] += f;
-                            self.constraint_force = self.constraint_force.max(f.abs());
+                            force = force.max(f.abs());
                         }
                     }
                 }
             }
         }
         let residual = self.grad.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        residual <= STAT_TOL * (1.0 + qmax + px + self.constraint_force)
+        residual <= STAT_TOL * (1.0 + qmax + px + force)
+    }
+
+    /// Guesses the working set of the next [`ActiveSet::solve`] from the one remembered for
+    /// `family`: shifted by `pin` steps when the problem's pins `pinned` (absolute) are that
+    /// plan's shared points (the closed loop's next plan), else unshifted (the same instant
+    /// solved again). Members that the problem does not have are left out.
+    pub fn recall(&mut self, family: u64, pinned: &[f64], pin: usize, cons: &Constraints) {
+        self.guess.clear();
+        let Some(memory) = self.memories.iter().find(|m| m.family == family) else {
+            return;
+        };
+        let carried = memory.shared.len() == pinned.len()
+            && memory
+                .shared
+                .iter()
+                .zip(pinned)
+                .all(|(a, b)| (a - b).abs() <= 1e-6 * (1.0 + a.abs()));
+        let shift = if carried { pin } else { 0 };
+        for key in &memory.keys {
+            let found = match *key {
+                Key::Row {
+                    kind,
+                    branch,
+                    index,
+                } => index.checked_sub(shift).and_then(|i| {
+                    cons.rows
+                        .iter()
+                        .position(|r| r.at == (branch, i) && r.kind == kind)
+                        .map(Member::Row)
+                }),
+                Key::Cone { kind, index } => index.checked_sub(shift).and_then(|i| {
+                    cons.cones
+                        .iter()
+                        .position(|c| c.index == i && c.kind == kind)
+                        .map(Member::Cone)
+                }),
+            };
+            if let Some(m) = found {
+                self.guess.push(m);
+            }
+        }
+    }
+
+    /// Remembers the working set of the last certified solve for `family`, with the plan's
+    /// shared points `shared` (absolute, `s_P..=s_2P`).
+    pub fn remember(&mut self, family: u64, shared: &[f64], cons: &Constraints) {
+        self.clock += 1;
+        let slot = match self.memories.iter().position(|m| m.family == family) {
+            Some(i) => i,
+            None if self.memories.len() < MEMORIES => {
+                self.memories.push(Memory::default());
+                self.memories.len() - 1
+            }
+            None => (0..self.memories.len())
+                .min_by_key(|&i| self.memories[i].used)
+                .unwrap_or(0),
+        };
+        let memory = &mut self.memories[slot];
+        memory.family = family;
+        memory.used = self.clock;
+        memory.shared.clear();
+        memory.shared.extend_from_slice(shared);
+        memory.keys.clear();
+        memory.keys.extend(self.work.iter().map(|m| match *m {
+            Member::Row(r) => Key::Row {
+                kind: cons.rows[r].kind,
+                branch: cons.rows[r].at.0,
+                index: cons.rows[r].at.1,
+            },
+            Member::Cone(c) => Key::Cone {
+                kind: cons.cones[c].kind,
+                index: cons.cones[c].index,
+            },
+        }));
+    }
+
+    /// Forgets every remembered working set.
+    pub fn forget(&mut self) {
+        self.memories.clear();
+        self.guess.clear();
+    }
+
+    /// The size of the guessed working set (for the statistics).
+    pub fn guessed(&self) -> usize {
+        self.guess.len()
     }
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+/// Factors a symmetric positive definite `k × k` matrix (row-major, its lower triangle
+/// read) in place into its Cholesky factor L; false when it is not numerically positive
+/// definite.
+fn cholesky_factor_lower(s: &mut [f64], k: usize) -> bool {
+    for j in 0..k {
+        for i in 0..=j {
+            let mut sum = s[j * k + i];
+            for l in 0..i {
+                sum -= s[j * k + l] * s[i * k + l];
+            }
+            if i == j {
+                if !sum.is_finite() || sum <= 0.0 {
+                    return false;
+                }
+                s[j * k + j] = sum.sqrt();
+            } else {
+                s[j * k + i] = sum / s[i * k + i];
+            }
+        }
+    }
+    true
+}
+
+/// Solves `L Lᵀ y = b` in place with the factor of [`cholesky_factor_lower`].
+fn cholesky_solve(s: &[f64], b: &mut [f64], k: usize) {
+    for j in 0..k {
+        let mut sum = b[j];
+        for l in 0..j {
+            sum -= s[j * k + l] * b[l];
+        }
+        b[j] = sum / s[j * k + j];
+    }
+    for j in (0..k).rev() {
+        let mut sum = b[j];
+        for l in j + 1..k {
+            sum -= s[l * k + j] * b[l];
+        }
+        b[j] = sum / s[j * k + j];
+    }
 }

@@ -103,6 +103,7 @@
 //! described above.
 
 mod active;
+mod band;
 mod conflict;
 mod constraints;
 mod cost;
@@ -117,5 +118,5 @@ pub use cost::branch_cost;
 pub use grid::{derivatives, initial_pins};
 pub use maneuver::{binary_entropy, decide, postpones};
 pub use policies::{plan_z, weights};
-pub use solve::{plan, SolvePath, SolveStats, SolverOptions, Workspace};
+pub use solve::{plan, NoCertificate, SolvePath, SolveStats, SolverOptions, Workspace};
 pub use validate::{validate, PlanError};

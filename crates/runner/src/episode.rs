@@ -65,6 +65,8 @@ pub fn episode(
     workspace: &mut Workspace,
 ) -> Result<Episode, RunError> {
     let path = ReferencePath::new(&instance.path)?;
+    // The episode's plans depend on this episode alone.
+    workspace.forget_working_sets();
     let vehicle = &instance.vehicle;
     let timing = instance.timing;
     let params = &instance.planner;
@@ -447,12 +449,14 @@ fn replan(input: ReplanInput<'_>) -> Result<PlanRecord, RunError> {
         crossing,
     };
     let result = phantasis_planner::plan(&request, input.workspace)?;
+    let solve = input.workspace.last_stats().copied().unwrap_or_default();
     Ok(PlanRecord {
         t0_us: input.t_us,
         active_from_us: input.t_us + input.instance.timing.replan_us,
         pins_rebuilt,
         objects: request.objects,
         result,
+        solve,
         lanes,
         p_go: request.crossing.as_ref().map(|c| c.p_go),
     })

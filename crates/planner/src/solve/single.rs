@@ -5,7 +5,7 @@
 
 use phantasis_model::{Maneuver, PlanRequest, PlanResult, Policy};
 
-use crate::active::Objective;
+use crate::active::{NoCertificate, Objective};
 use crate::conflict::Intention;
 use crate::cost::branch_cost;
 use crate::grid::{derivatives, Frame, Layout};
@@ -41,16 +41,59 @@ pub(super) fn plan_z_result(
     }
 }
 
-/// The certified active-set solve into the problem's `x` (see [`crate::active`]); false
-/// when it found no certificate or does not apply (switched off, the reference not exact,
-/// the risk term on).
-fn certify(ws: &mut Workspace, exact_reference: bool, stats: &mut SolveStats) -> bool {
+/// The problem family of a setup, for the warm start's memory: the policy, the maneuver
+/// and intention of a crossing conflict, and per branch the objects it treats as real (id
+/// and first gap index), and the objects considered.
+fn family(
+    request: &PlanRequest,
+    setup: &Setup,
+    (maneuver, intention): (Maneuver, Intention),
+) -> u64 {
+    // FNV-1a over the words.
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut mix = |v: u64| {
+        h ^= v;
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    };
+    mix(request.policy as u64);
+    mix(maneuver as u64);
+    mix(intention as u64);
+    mix(setup.branches.len() as u64);
+    for branch in &setup.branches {
+        mix(branch.real.len() as u64);
+        for &(k, from) in &branch.real {
+            mix(request.objects[k].id);
+            mix(from as u64);
+        }
+    }
+    mix(setup.considered.len() as u64);
+    for &k in &setup.considered {
+        mix(request.objects[k].id);
+    }
+    h
+}
+
+/// The certified active-set solve into the problem's `x` (see [`crate::active`]), warm
+/// started from the working set of the last plan of the same family; the reason when it
+/// found no certificate or does not apply (switched off, the reference not exact, the risk
+/// term on).
+fn certify(
+    ws: &mut Workspace,
+    request: &PlanRequest,
+    (layout, frame): (Layout, &Frame),
+    (exact_reference, family): (bool, u64),
+    stats: &mut SolveStats,
+) -> Result<(), NoCertificate> {
     if !ws.options.active_set || !exact_reference || !ws.problem.risk.is_empty() {
-        return false;
+        return Err(NoCertificate::NotApplicable);
     }
     let s = &mut ws.problem;
-    let (Some((_, ldl)), Some(pattern)) = (ws.reference.ldl.as_mut(), s.pattern.as_ref()) else {
-        return false;
+    let (Some(band), true, Some(pattern)) = (
+        ws.reference.band.as_mut(),
+        ws.reference.factored,
+        s.pattern.as_ref(),
+    ) else {
+        return Err(NoCertificate::NotApplicable);
     };
     let objective = Objective {
         colptr: &pattern.colptr,
@@ -59,12 +102,23 @@ fn certify(ws: &mut Workspace, exact_reference: bool, stats: &mut SolveStats) ->
         q: &s.q,
         x0: &ws.reference.point,
     };
-    let Some(steps) = ws.active.solve(ldl, &objective, &s.cons, &mut s.x) else {
-        return false;
-    };
+    let pin = layout.pin;
+    if ws.options.warm_start {
+        ws.active.recall(family, &request.pinned, pin, &s.cons);
+    }
+    stats.warm_members = u32::try_from(ws.active.guessed()).unwrap_or(u32::MAX);
+    let steps = ws.active.solve(band, &objective, &s.cons, &mut s.x)?;
     stats.active_set_steps = u32::try_from(steps).unwrap_or(u32::MAX);
     stats.active_cones = u32::try_from(ws.active.active_cones()).unwrap_or(u32::MAX);
-    true
+    // The plan's shared points s_P..=s_2P (absolute), which the next plan pins.
+    ws.shared.clear();
+    ws.shared.push(frame.origin);
+    for i in pin + 1..=2 * pin {
+        let c = layout.col(0, i).unwrap_or(0);
+        ws.shared.push(frame.origin + frame.base(i) + s.x[c]);
+    }
+    ws.active.remember(family, &ws.shared, &s.cons);
+    Ok(())
 }
 
 /// One replan of a validated request by its policy, its statistics counted in `stats`;
@@ -147,7 +201,14 @@ pub(super) fn plan_policy(
     ws.problem.assemble_objective(None);
     let exact = setup.branches.iter().all(|b| b.weight > 0.0);
     let exact = ws.reference.solve(&ws.problem, layout, exact) && exact;
-    let certified = certify(ws, exact, stats);
+    let family = family(request, &setup, (maneuver, intention));
+    let certified = match certify(ws, request, (layout, &frame), (exact, family), stats) {
+        Ok(()) => true,
+        Err(reason) => {
+            stats.uncertified = Some(reason);
+            false
+        }
+    };
     let mut ip = Interior {
         problem: &mut ws.problem,
         cache: &mut ws.cache,
