@@ -24,6 +24,8 @@
 # Usage: [RUNS=N] [TABLE_ONLY=1] scripts/ablation.sh [extra flags for `phantasis mc`]
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
+# shellcheck source=scripts/readme-table.sh
+source scripts/readme-table.sh
 
 runs="${RUNS:-400}"
 out=results/ablation
@@ -107,18 +109,6 @@ table() {
     done
 }
 
-readme="$out/README.md"
-begin='<!-- table: written by scripts/ablation.sh -->'
-end='<!-- end of table -->'
 table > "$out/table.md.tmp"
-if [[ -f "$readme" ]] && grep -qF "$begin" "$readme" && grep -qF "$end" "$readme"; then
-    awk -v begin="$begin" -v end="$end" -v table="$out/table.md.tmp" '
-        $0 == begin { print; while ((getline line < table) > 0) print line; skip = 1; next }
-        $0 == end { skip = 0 }
-        !skip { print }' "$readme" > "$readme.tmp"
-else
-    { echo "# Ablation of the closed loop's fidelity"; echo; echo "$begin"; cat "$out/table.md.tmp"; echo "$end"; } > "$readme.tmp"
-fi
-mv "$readme.tmp" "$readme"
-rm "$out/table.md.tmp"
-echo "wrote $out (table in $readme, $runs runs per scenario)"
+readme_table "$out/README.md" "Ablation of the closed loop's fidelity" "$out/table.md.tmp" scripts/ablation.sh
+echo "wrote $out (table in $out/README.md, $runs runs per scenario)"

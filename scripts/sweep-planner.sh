@@ -20,6 +20,8 @@
 # e.g. --threads 2]
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
+# shellcheck source=scripts/readme-table.sh
+source scripts/readme-table.sh
 
 runs="${RUNS:-500}"
 out=results/sweep-planner
@@ -98,18 +100,6 @@ table() {
     done
 }
 
-readme="$out/README.md"
-begin='<!-- table: written by scripts/sweep-planner.sh -->'
-end='<!-- end of table -->'
 table > "$out/table.md.tmp"
-if [[ -f "$readme" ]] && grep -qF "$begin" "$readme" && grep -qF "$end" "$readme"; then
-    awk -v begin="$begin" -v end="$end" -v table="$out/table.md.tmp" '
-        $0 == begin { print; while ((getline line < table) > 0) print line; skip = 1; next }
-        $0 == end { skip = 0 }
-        !skip { print }' "$readme" > "$readme.tmp"
-else
-    { echo "# Planner-parameter sweeps"; echo; echo "$begin"; cat "$out/table.md.tmp"; echo "$end"; } > "$readme.tmp"
-fi
-mv "$readme.tmp" "$readme"
-rm "$out/table.md.tmp"
-echo "wrote $out (table in $readme, $runs runs per cell)"
+readme_table "$out/README.md" "Planner-parameter sweeps" "$out/table.md.tmp" scripts/sweep-planner.sh
+echo "wrote $out (table in $out/README.md, $runs runs per cell)"
