@@ -218,7 +218,10 @@ impl Scope {
 
     /// How many runs shard `shard` holds: scenarios × plans × cells × its run indices.
     pub fn count(&self, shard: Shard) -> u64 {
-        shard.count(self.runs) * (self.scenarios.len() * self.plans.len() * self.cells) as u64
+        let per_run = (self.scenarios.len() as u64)
+            .saturating_mul(self.plans.len() as u64)
+            .saturating_mul(self.cells as u64);
+        shard.count(self.runs).saturating_mul(per_run)
     }
 }
 

@@ -5,16 +5,17 @@
 //! # Layout
 //!
 //! ```text
-//! # phantasis-journal/1 config=<16 hex digits> shard=<K>/<N> version=<code version>
-//! cell,scenario,plan,run,seed,suspect_real,status,random.suspect.s_m,...,collision,...,error,solve_us_p50,solve_us_max
-//! 0,cut_in,A,3,1234...,false,ok,31.7...,false,0.0,inf,...,,812,2051
+//! # phantasis-journal/2 config=<16 hex digits> shard=<K>/<N> version=<code version>
+//! cell,scenario,plan,run,seed,suspect_real,status,random.suspect.s_m,...,collision,...,error,solve_us_p50,solve_us_max,check
+//! 0,cut_in,A,3,1234...,false,ok,31.7...,false,0.0,inf,...,,812,2051,5f1c0a9e3b2d4c87
 //! ```
 //!
 //! The first line names the configuration ([`crate::config::RunConfig::hash`]), the shard and
 //! the code version that wrote it; a journal is resumed only by the same three. Then one CSV
 //! row per run, in the order the runs finished, in the journal layout of [`crate::codec`]:
 //! `cell` (the sweep cell's index in grid order, 0 for `mc`), the `runs.csv` columns but
-//! `set` (its draws and metrics), and the two solve times of `timing.csv`. Floats are written with Rust's shortest round-trip
+//! `set` (its draws and metrics), the two solve times of `timing.csv`, and `check`: the
+//! 64-bit FNV-1a hash of the row's text before its last comma, in 16 hex digits. Floats are written with Rust's shortest round-trip
 //! formatting, so a row read back holds the same bits, and the final records do not depend on
 //! which rows came from the journal. Error messages are kept verbatim (CSV quoting).
 //!
@@ -31,7 +32,9 @@
 //!
 //! [`Journal::resume`] reads the rows, checks that each belongs to the configuration (known
 //! scenario and plan, run index in range and in the shard, the seed of its run index:
-//! [`crate::config::Scope::check`]), keeps the first row of a run recorded twice, cuts the
+//! [`crate::config::Scope::check`]) and that its `check` is the hash of its text, so a row
+//! changed after it was written (a digit, a flag, a `NaN`) is refused naming its line; a run
+//! recorded twice must be recorded identically (its first row is kept). Then it cuts the
 //! file after its last whole line and appends from there. A journal with another header is
 //! refused, naming what differs. When the batch ends uninterrupted and its records are
 //! written, the journal is removed ([`remove`]).
@@ -41,6 +44,8 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, MutexGuard};
 use std::time::{Duration, Instant};
+
+use phantasis_runner::seeds::fnv1a64;
 
 use crate::codec::{self, Fields, Layout, Line, Schema};
 use crate::config::Scope;
@@ -54,7 +59,10 @@ use crate::sink::Sink;
 pub const JOURNAL_FILE: &str = "runs.partial.csv";
 
 /// Identifies the layout of the journal (the start of its first line).
-pub const JOURNAL_FORMAT: &str = "phantasis-journal/1";
+pub const JOURNAL_FORMAT: &str = "phantasis-journal/2";
+
+/// The last column of the journal: the hash of the row's text before it.
+pub const CHECK_COLUMN: &str = "check";
 
 /// Rows buffered before they are written.
 pub const FLUSH_RUNS: usize = 64;
@@ -138,6 +146,43 @@ fn journal_error(path: &Path, message: String) -> BatchError {
     }
 }
 
+/// The check of a row's text: 64-bit FNV-1a, 16 lowercase hex digits.
+fn check_of(text: &[u8]) -> String {
+    format!("{:016x}", fnv1a64(text))
+}
+
+/// The row's text with its check appended, ending the line.
+fn sealed(mut line: Vec<u8>) -> Vec<u8> {
+    if line.last() == Some(&b'\n') {
+        line.pop();
+    }
+    let check = check_of(&line);
+    line.push(b',');
+    line.extend_from_slice(check.as_bytes());
+    line.push(b'\n');
+    line
+}
+
+/// Checks that the raw text of a journal record (its line end included) ends with the check
+/// of the text before it.
+fn verify(raw: &[u8]) -> Result<(), String> {
+    let text = raw.strip_suffix(b"\n").unwrap_or(raw);
+    let text = text.strip_suffix(b"\r").unwrap_or(text);
+    let Some(comma) = text.iter().rposition(|&b| b == b',') else {
+        return Err(format!("has no {CHECK_COLUMN} column"));
+    };
+    let (content, found) = (&text[..comma], &text[comma + 1..]);
+    let expected = check_of(content);
+    if found != expected.as_bytes() {
+        return Err(format!(
+            "{CHECK_COLUMN} {} does not match the row's text (its hash is {expected}): the row \
+             was changed after it was written; run without --resume to start afresh",
+            String::from_utf8_lossy(found)
+        ));
+    }
+    Ok(())
+}
+
 fn line_bytes(schema: &Schema, cell: usize, row: &RunRow) -> Result<Vec<u8>, std::io::Error> {
     let mut writer = csv::WriterBuilder::new()
         .has_headers(false)
@@ -154,7 +199,15 @@ fn line_bytes(schema: &Schema, cell: usize, row: &RunRow) -> Result<Vec<u8>, std
         .map_err(|e| std::io::Error::other(e.to_string()))?;
     writer
         .into_inner()
+        .map(sealed)
         .map_err(|e| std::io::Error::other(e.to_string()))
+}
+
+/// The journal's column names: the codec's journal layout and the check.
+fn journal_columns(schema: &Schema) -> Vec<String> {
+    let mut names = codec::columns(Layout::Journal, schema);
+    names.push(CHECK_COLUMN.to_string());
+    names
 }
 
 impl Journal {
@@ -162,7 +215,7 @@ impl Journal {
     /// columns of `schema`.
     pub fn create(dir: &Path, header: &Header, schema: &Schema) -> Result<Journal, BatchError> {
         let path = dir.join(JOURNAL_FILE);
-        let names = codec::columns(Layout::Journal, schema);
+        let names = journal_columns(schema);
         let columns = codec::csv_bytes(&path, &names, [(); 0])?;
         let mut text = header.line().into_bytes();
         text.extend_from_slice(&columns);
@@ -247,23 +300,47 @@ impl Journal {
         if names.is_empty() {
             return Ok(None);
         }
-        if names.iter().ne(codec::columns(Layout::Journal, schema)) {
+        if names.iter().ne(journal_columns(schema)) {
             return Err(journal_error(
                 &path,
                 "line 2 does not hold the journal's column names".to_string(),
             ));
         }
         let mut rows: Vec<(usize, RunRow)> = Vec::new();
-        let mut seen = std::collections::BTreeSet::new();
-        for (i, record) in reader.records().enumerate() {
-            let line = i + 3;
-            let record = record.map_err(|e| journal_error(&path, format!("line {line}: {e}")))?;
+        let mut first_of: std::collections::BTreeMap<_, (usize, Vec<u8>)> = Default::default();
+        let mut record = csv::StringRecord::new();
+        loop {
+            let start = reader.position().byte() as usize;
+            // The file's line: the body starts at its second line.
+            let line = reader.position().line() as usize + 1;
+            let more = reader
+                .read_record(&mut record)
+                .map_err(|e| journal_error(&path, format!("line {line}: {e}")))?;
+            if !more {
+                break;
+            }
+            let raw = &body.as_bytes()[start..reader.position().byte() as usize];
+            let at_line = |m: String| journal_error(&path, format!("line {line}: {m}"));
+            verify(raw).map_err(at_line)?;
             let (cell, row) = Fields::read(&names, &record)
                 .and_then(|fields| fields.decode())
                 .and_then(|(cell, row)| scope.check(cell, &row, header.shard).map(|()| (cell, row)))
-                .map_err(|m| journal_error(&path, format!("line {line}: {m}")))?;
-            if seen.insert((cell, row.scenario.clone(), row.plan, row.run_index)) {
-                rows.push((cell, row));
+                .map_err(at_line)?;
+            let key = (cell, row.scenario.clone(), row.plan, row.run_index);
+            let content = raw[..raw.iter().rposition(|&b| b == b',').unwrap_or(0)].to_vec();
+            match first_of.get(&key) {
+                None => {
+                    first_of.insert(key, (line, content));
+                    rows.push((cell, row));
+                }
+                Some((first, text)) if *text != content => {
+                    return Err(at_line(format!(
+                        "records run {} of {} plan {} again, with other values than line \
+                         {first}; run without --resume to start afresh",
+                        row.run_index, row.scenario, row.plan
+                    )));
+                }
+                Some(_) => {}
             }
         }
         let mut file = OpenOptions::new()
@@ -489,5 +566,118 @@ mod tests {
                 .expect("fine")
                 .is_none()
         );
+    }
+
+    /// A journal of three rows, its path and its text.
+    fn written() -> (tempfile::TempDir, PathBuf, String) {
+        let dir = tempfile::tempdir().expect("tmp");
+        let journal = Journal::create(dir.path(), &header(), &schema()).expect("created");
+        for (cell, r) in [(0, row(1, 0.25)), (1, row(4, 0.5)), (0, row(7, 2.0))] {
+            journal.record(cell, &r);
+        }
+        journal.finish().expect("flushed");
+        let path = dir.path().join(JOURNAL_FILE);
+        let text = std::fs::read_to_string(&path).expect("read");
+        (dir, path, text)
+    }
+
+    fn refusal(dir: &Path) -> String {
+        Journal::resume(dir, &header(), &schema(), &scope())
+            .err()
+            .expect("refused")
+            .to_string()
+    }
+
+    /// The value of column `name` in line `line` (1-based) of `text`.
+    fn field(text: &str, line: usize, name: &str) -> String {
+        let columns: Vec<&str> = text.lines().nth(1).expect("columns").split(',').collect();
+        let at = columns.iter().position(|c| *c == name).expect("column");
+        text.lines()
+            .nth(line - 1)
+            .expect("line")
+            .split(',')
+            .nth(at)
+            .expect("field")
+            .to_string()
+    }
+
+    fn replace_field(text: &str, line: usize, name: &str, value: &str) -> String {
+        let columns: Vec<&str> = text.lines().nth(1).expect("columns").split(',').collect();
+        let at = columns.iter().position(|c| *c == name).expect("column");
+        let mut lines: Vec<String> = text.lines().map(String::from).collect();
+        let mut fields: Vec<String> = lines[line - 1].split(',').map(String::from).collect();
+        fields[at] = value.to_string();
+        lines[line - 1] = fields.join(",");
+        lines.join("\n") + "\n"
+    }
+
+    #[test]
+    fn every_row_carries_the_hash_of_its_text() {
+        let (_dir, _path, text) = written();
+        assert!(text.starts_with("# phantasis-journal/2 "), "{text}");
+        for line in text.lines().skip(2) {
+            let (content, check) = line.rsplit_once(',').expect("a check");
+            assert_eq!(check, format!("{:016x}", fnv1a64(content.as_bytes())));
+        }
+    }
+
+    #[test]
+    fn a_changed_digit_a_nan_or_a_flipped_flag_is_refused_naming_its_line() {
+        let (dir, path, text) = written();
+        let max_decel = field(&text, 4, "max_decel");
+        let changed_digit = {
+            let mut chars: Vec<char> = max_decel.chars().collect();
+            let last = chars.len() - 1;
+            chars[last] = if chars[last] == '1' { '2' } else { '1' };
+            chars.into_iter().collect::<String>()
+        };
+        let cases = [
+            replace_field(&text, 4, "max_decel", &changed_digit),
+            replace_field(&text, 5, "plan_z_count", "8"),
+            replace_field(&text, 3, "time_lost", "NaN"),
+            replace_field(&text, 4, "collision", "true"),
+        ];
+        let lines = [4, 5, 3, 4];
+        for (tampered, line) in cases.iter().zip(lines) {
+            assert_ne!(tampered, &text);
+            std::fs::write(&path, tampered).expect("write");
+            let err = refusal(dir.path());
+            assert!(
+                err.contains(&format!("line {line}: check ")) && err.contains("was changed"),
+                "{err}"
+            );
+        }
+        // The untouched journal resumes with its three rows.
+        std::fs::write(&path, &text).expect("write");
+        let (_, rows) = Journal::resume(dir.path(), &header(), &schema(), &scope())
+            .expect("resumes")
+            .expect("a journal");
+        assert_eq!(rows.len(), 3);
+    }
+
+    #[test]
+    fn an_altered_copy_inserted_before_its_row_is_refused() {
+        let (dir, path, text) = written();
+        let lines: Vec<&str> = text.lines().collect();
+        // A copy of line 4 with another max_decel, resealed with a valid check, before it.
+        let altered = replace_field(&text, 4, "max_decel", "0.125");
+        let copy = altered.lines().nth(3).expect("line");
+        let (content, _) = copy.rsplit_once(',').expect("check");
+        let resealed = format!("{content},{:016x}", fnv1a64(content.as_bytes()));
+        let mut out: Vec<&str> = lines[..3].to_vec();
+        out.push(&resealed);
+        out.extend_from_slice(&lines[3..]);
+        std::fs::write(&path, out.join("\n") + "\n").expect("write");
+        let err = refusal(dir.path());
+        assert!(
+            err.contains("line 5: records run 4 of s plan B again, with other values than line 4"),
+            "{err}"
+        );
+        // Without resealing, the copy's own check fails first.
+        let mut out: Vec<&str> = lines[..3].to_vec();
+        out.push(copy);
+        out.extend_from_slice(&lines[3..]);
+        std::fs::write(&path, out.join("\n") + "\n").expect("write");
+        assert!(refusal(dir.path()).contains("line 4: check "));
     }
 }

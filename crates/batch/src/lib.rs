@@ -42,6 +42,7 @@ pub mod grid;
 pub mod headline;
 pub mod heatmap;
 pub mod journal;
+pub mod lock;
 pub mod manifest;
 pub mod markdown;
 pub mod merge;

@@ -289,6 +289,8 @@ pub fn merge(
         all.extend(rows);
     }
     let settings = settings_of(config)?;
+    // Held while the merged results are written (dropped when this function returns).
+    let _lock = crate::lock::DirLock::acquire(out)?;
     let n = shards[0].1.shard.n;
     match &config.sweep {
         None => {

@@ -6,7 +6,8 @@
 //! ```
 //!
 //! [`Session::open`] derives the configuration ([`RunConfig`]) and the journal's header from
-//! the work, and opens the journal in the output directory: with `--resume` the one found
+//! the work, takes the output directory's lock ([`crate::lock`]: a second batch on the same
+//! directory is refused, naming the first) and opens the journal in it: with `--resume` the one found
 //! there (a journal of another configuration, shard or code version is refused) with the runs
 //! it recorded, else a new one. [`Session::run`] runs the rest with the journal as the first
 //! [`Sink`], then writes:
@@ -21,10 +22,13 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
+use phantasis_model::limits::MAX_BATCH_JOBS;
+
 use crate::config::{RunConfig, Scope};
 use crate::engine::{run_batch, simulate, Selection};
 use crate::error::BatchError;
 use crate::journal::{self, Header, Journal};
+use crate::lock::DirLock;
 use crate::manifest::{remove_manifest, Manifest};
 use crate::output::{write_results, write_sweep, write_sweep_runs};
 use crate::partition::Shard;
@@ -56,6 +60,7 @@ pub struct Session<'a> {
     journal: Journal,
     recorded: Vec<(usize, RunRow)>,
     resumed_nothing: bool,
+    lock: DirLock,
 }
 
 /// What a session did.
@@ -89,17 +94,33 @@ impl<'a> Session<'a> {
             version: place.version.to_string(),
         };
         let scope = config.scope().map_err(BatchError::Refused)?;
+        let jobs = scope.count(shard);
+        if jobs > MAX_BATCH_JOBS {
+            let message = format!(
+                "{jobs} runs (runs x plans x scenarios x cells{}) are above the limit of                  {MAX_BATCH_JOBS} per process; split the batch with --shard K/N",
+                if shard == Shard::WHOLE { "" } else { " of the shard" }
+            );
+            return Err(BatchError::Setting {
+                field: "--runs",
+                message,
+            });
+        }
         let schema = config.schema();
         let out = place.out;
+        let lock = DirLock::acquire(out).map_err(|e| match e {
+            BatchError::Io { path, source } => BatchError::Refused(format!(
+                "--out {}: cannot be created: {}",
+                path.display(),
+                source
+            )),
+            other => other,
+        })?;
         let resumed = if place.resume {
             Journal::resume(out, &header, &schema, &scope)
                 .map_err(|e| BatchError::Refused(format!("--resume: {e}")))?
         } else {
             None
         };
-        std::fs::create_dir_all(out).map_err(|e| {
-            BatchError::Refused(format!("--out {}: cannot be created: {e}", out.display()))
-        })?;
         let resumed_nothing = place.resume && resumed.is_none();
         let (journal, recorded) = match resumed {
             Some(found) => found,
@@ -113,6 +134,7 @@ impl<'a> Session<'a> {
             journal,
             recorded,
             resumed_nothing,
+            lock,
         })
     }
 
@@ -140,8 +162,11 @@ impl<'a> Session<'a> {
             config,
             journal,
             recorded,
+            lock,
             ..
         } = self;
+        // Held until the results are written (dropped when this function returns).
+        let _lock = lock;
         let shard = place.shard.unwrap_or(Shard::WHOLE);
         let mut all: Vec<&dyn Sink> = vec![&journal];
         all.extend_from_slice(sinks);

@@ -13,6 +13,7 @@
 //! ([`time::Micros`]) so that step sizes divide exactly and results never drift with
 //! floating-point accumulation.
 
+pub mod limits;
 pub mod params;
 pub mod perception;
 pub mod plan;

@@ -1,6 +1,10 @@
 //! Request validation: every number of a [`PlanRequest`] is checked once, here, before any
 //! row is built, and every fault names its field (`objects[0].std[3] = -1 is negative`).
 
+use phantasis_model::limits::{
+    MAX_HORIZON_STEPS, MAX_PLAN_OBJECTS, MAX_POSITION_M, MAX_REACH_M, MAX_SPEED_MPS, MAX_TS_S,
+    MIN_TS_S,
+};
 use phantasis_model::{CrossingConflict, ObjectKind, ObjectPrediction, PlanRequest, PlannerParams};
 
 /// A malformed plan request. Solver outcomes are never errors: they become plan Z.
@@ -80,6 +84,15 @@ fn check(field: &str, value: f64, domain: Domain) -> Result<(), PlanError> {
     }
 }
 
+/// `value` (finite) at most `bound` in magnitude (see [`phantasis_model::limits`]).
+fn within(field: impl Into<String>, value: f64, bound: f64, what: &str) -> Result<(), PlanError> {
+    if value.abs() > bound {
+        let reason = format!("is beyond the limit of {bound} {what}");
+        return Err(invalid(field, value, &reason));
+    }
+    Ok(())
+}
+
 fn check_params(p: &PlannerParams) -> Result<(), PlanError> {
     use Domain::*;
     let numbers = [
@@ -112,6 +125,12 @@ fn check_params(p: &PlannerParams) -> Result<(), PlanError> {
     for (field, value, domain) in numbers {
         check(field, value, domain)?;
     }
+    if !(MIN_TS_S..=MAX_TS_S).contains(&p.ts) {
+        let reason = format!("is outside [{MIN_TS_S}, {MAX_TS_S}] s");
+        return Err(invalid("params.ts", p.ts, &reason));
+    }
+    within("params.v_ref", p.v_ref, MAX_SPEED_MPS, "m/s")?;
+    within("params.v_max", p.v_max, MAX_SPEED_MPS, "m/s")?;
     if let Some(b) = p.b_hypothetical {
         check("params.b_hypothetical", b, Positive)?;
         if b > p.b_z {
@@ -145,8 +164,16 @@ fn check_params(p: &PlannerParams) -> Result<(), PlanError> {
             return Err(invalid(field, value, reason));
         }
     }
+    if p.n > MAX_HORIZON_STEPS {
+        let reason = format!("is above the limit of {MAX_HORIZON_STEPS} horizon steps");
+        return Err(invalid("params.n", p.n, &reason));
+    }
     if p.pin < 1 {
         return Err(invalid("params.pin", p.pin, "is below 1"));
+    }
+    // `n` is bounded, so `2·pin + 4` cannot wrap once `pin` is below it.
+    if p.pin >= p.n {
+        return Err(invalid("params.pin", p.pin, "is not below params.n"));
     }
     let min_n = 2 * p.pin + 4;
     if p.n < min_n {
@@ -162,7 +189,7 @@ fn check_series(
     series: &str,
     values: &[f64],
     n: usize,
-    domain: Domain,
+    (domain, centre, bound, unit): (Domain, f64, f64, &str),
 ) -> Result<(), PlanError> {
     if values.len() != n {
         return Err(PlanError::Length {
@@ -179,11 +206,25 @@ fn check_series(
                 reason,
             ));
         }
+        if (value - centre).abs() > bound {
+            let reason = format!("is farther than the limit of {bound} {unit} from {centre}");
+            return Err(invalid(
+                format!("objects[{index}].{series}[{i}]"),
+                value,
+                &reason,
+            ));
+        }
     }
     Ok(())
 }
 
-fn check_object(index: usize, object: &ObjectPrediction, n: usize) -> Result<(), PlanError> {
+/// Checks one object; `origin` is the first pinned position its means are compared with.
+fn check_object(
+    index: usize,
+    object: &ObjectPrediction,
+    n: usize,
+    origin: f64,
+) -> Result<(), PlanError> {
     if let Some(reason) = fault(object.existence, Domain::Probability) {
         return Err(invalid(
             format!("objects[{index}].existence"),
@@ -191,9 +232,12 @@ fn check_object(index: usize, object: &ObjectPrediction, n: usize) -> Result<(),
             reason,
         ));
     }
-    check_series(index, "mean", &object.mean, n, Domain::Finite)?;
-    check_series(index, "std", &object.std, n, Domain::Positive)?;
-    check_series(index, "speed", &object.speed, n, Domain::Finite)?;
+    let reach = (Domain::Finite, origin, MAX_REACH_M, "m");
+    check_series(index, "mean", &object.mean, n, reach)?;
+    let spread = (Domain::Positive, 0.0, MAX_REACH_M, "m");
+    check_series(index, "std", &object.std, n, spread)?;
+    let speed = (Domain::Finite, 0.0, MAX_SPEED_MPS, "m/s");
+    check_series(index, "speed", &object.speed, n, speed)?;
     if let Some(present) = &object.present {
         if present.len() != n {
             return Err(PlanError::Length {
@@ -210,7 +254,11 @@ fn check_object(index: usize, object: &ObjectPrediction, n: usize) -> Result<(),
 /// ends after it starts, positive lengths and `yield_decel`, nonnegative standard deviations,
 /// `p_go` in [0, 1], `h_max_nats` in (0, ln 2], and a vehicle that is not a hypothetical
 /// object.
-fn check_crossing(c: &CrossingConflict, objects: &[ObjectPrediction]) -> Result<(), PlanError> {
+fn check_crossing(
+    c: &CrossingConflict,
+    objects: &[ObjectPrediction],
+    origin: f64,
+) -> Result<(), PlanError> {
     use Domain::*;
     let numbers = [
         ("crossing.zone_start", c.zone_start, Finite),
@@ -228,6 +276,18 @@ fn check_crossing(c: &CrossingConflict, objects: &[ObjectPrediction]) -> Result<
     for (field, value, domain) in numbers {
         check(field, value, domain)?;
     }
+    for (field, value) in [
+        ("crossing.zone_start", c.zone_start - origin),
+        ("crossing.zone_end", c.zone_end - origin),
+        ("crossing.ego_length", c.ego_length),
+        ("crossing.distance", c.distance),
+        ("crossing.distance_std", c.distance_std),
+        ("crossing.exit_distance", c.exit_distance),
+    ] {
+        within(field, value, MAX_REACH_M, "m (from pinned[0] for the zone)")?;
+    }
+    within("crossing.speed", c.speed, MAX_SPEED_MPS, "m/s")?;
+    within("crossing.speed_std", c.speed_std, MAX_SPEED_MPS, "m/s")?;
     if c.zone_end <= c.zone_start {
         return Err(invalid(
             "crossing.zone_end",
@@ -256,7 +316,10 @@ fn check_crossing(c: &CrossingConflict, objects: &[ObjectPrediction]) -> Result<
 /// conflict.
 ///
 /// Rejected: NaN or infinite numbers, a non-positive std, probabilities outside [0, 1],
-/// `pin < 1`, `n < 2·pin + 4`, `pinned` without exactly `pin + 1` entries or going
+/// numbers beyond the limits of [`phantasis_model::limits`] (`ts` outside
+/// [`MIN_TS_S`]..=[`MAX_TS_S`], `n` above [`MAX_HORIZON_STEPS`], more than
+/// [`MAX_PLAN_OBJECTS`] objects, positions farther than [`MAX_REACH_M`] from `pinned[0]`,
+/// speeds beyond [`MAX_SPEED_MPS`]), `pin < 1`, `pin >= n`, `n < 2·pin + 4`, `pinned` without exactly `pin + 1` entries or going
 /// backwards, per-index object arrays without exactly `n` entries, repeated object ids,
 /// inconsistent detector rates, and a crossing conflict with a non-finite number, a zone
 /// that does not end after it starts, a length or `yield_decel` that is not positive, a
@@ -285,6 +348,12 @@ pub fn validate(request: &PlanRequest) -> Result<(), PlanError> {
         if let Some(reason) = fault(s, Domain::Finite) {
             return Err(invalid(format!("pinned[{i}]"), s, reason));
         }
+        let bound = if i == 0 { MAX_POSITION_M } else { MAX_REACH_M };
+        let from = if i == 0 { 0.0 } else { request.pinned[0] };
+        if (s - from).abs() > bound {
+            let reason = format!("is farther than the limit of {bound} m from {from}");
+            return Err(invalid(format!("pinned[{i}]"), s, &reason));
+        }
         if i > 0 && s < request.pinned[i - 1] {
             let reason = format!(
                 "is behind pinned[{}] = {} (pins go backwards)",
@@ -294,8 +363,16 @@ pub fn validate(request: &PlanRequest) -> Result<(), PlanError> {
             return Err(invalid(format!("pinned[{i}]"), s, &reason));
         }
     }
+    if request.objects.len() > MAX_PLAN_OBJECTS {
+        return Err(PlanError::Length {
+            field: "objects".into(),
+            len: request.objects.len(),
+            expected: format!("at most the limit of {MAX_PLAN_OBJECTS}"),
+        });
+    }
+    let origin = request.pinned[0];
     for (index, object) in request.objects.iter().enumerate() {
-        check_object(index, object, p.n)?;
+        check_object(index, object, p.n, origin)?;
         if let Some(first) = request.objects[..index]
             .iter()
             .position(|o| o.id == object.id)
@@ -305,7 +382,7 @@ pub fn validate(request: &PlanRequest) -> Result<(), PlanError> {
         }
     }
     if let Some(c) = &request.crossing {
-        check_crossing(c, &request.objects)?;
+        check_crossing(c, &request.objects, origin)?;
     }
     Ok(())
 }

@@ -441,3 +441,52 @@ fn a_requested_plan_z_is_the_brake_profile_without_a_fallback() {
     );
     common::check(&request, &result).unwrap();
 }
+
+/// The request of the hostile-input matrix: `pin` at `u64::MAX`, no pins. `pin + 1` wraps to
+/// 0 in release builds, so a length check that computes it passes an empty `pinned`.
+#[test]
+fn a_pin_count_at_the_integer_limit_is_refused_naming_it() {
+    let text = r#"{"params":{"pin":18446744073709551615},"detector":{"tp":0.9,"fp":0.1},"policy":"C","pinned":[]}"#;
+    let request: PlanRequest = serde_json::from_str(text).expect("parses");
+    let err = plan(&request, &mut Workspace::new()).expect_err("refused");
+    assert_eq!(err.field(), "params.pin");
+    assert_eq!(
+        err.to_string(),
+        "params.pin = 18446744073709551615 is not below params.n"
+    );
+}
+
+/// Numbers beyond the limits of `phantasis_model::limits` are refused before any row is
+/// built, each naming its field.
+#[test]
+fn numbers_beyond_the_limits_are_refused_naming_their_field() {
+    use phantasis_model::limits::{MAX_HORIZON_STEPS, MAX_REACH_M};
+    let cases: Vec<(PlanError, &str)> = vec![
+        (error_of(|r| r.params.n = usize::MAX), "params.n"),
+        (error_of(|r| r.params.n = MAX_HORIZON_STEPS + 1), "params.n"),
+        (error_of(|r| r.params.ts = 1e-300), "params.ts"),
+        (error_of(|r| r.params.ts = 1e300), "params.ts"),
+        (error_of(|r| r.params.v_max = 1e9), "params.v_max"),
+        (
+            error_of(|r| {
+                let far = r.pinned[0] - 1e6;
+                r.objects[1].mean.iter_mut().for_each(|m| *m = far);
+            }),
+            "objects[1].mean[0]",
+        ),
+        (
+            error_of(|r| r.objects[0].speed[5] = 1e7),
+            "objects[0].speed[5]",
+        ),
+        (error_of(|r| r.objects[0].std[2] = 1e9), "objects[0].std[2]"),
+        (error_of(|r| r.pinned[0] = 1e12), "pinned[0]"),
+    ];
+    for (err, field) in cases {
+        assert_eq!(err.field(), field, "{err}");
+    }
+    // Just inside the reach, the request is valid.
+    let mut request = scene(Policy::C);
+    let near = request.pinned[0] + MAX_REACH_M;
+    request.objects[1].mean.iter_mut().for_each(|m| *m = near);
+    assert_eq!(validate(&request), Ok(()));
+}

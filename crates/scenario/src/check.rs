@@ -12,38 +12,10 @@ use phantasis_model::time::{micros_to_secs, secs_to_micros};
 use phantasis_model::{DetectorRates, MotionModel, PathSpec};
 
 use crate::fields::{check_value, fmt_num, for_each_number, lookup};
+use crate::numbers::{Numbers, Span};
 use crate::parse::{table_of, RandomEntry, Report};
 use crate::spec::FileSpec;
-
-/// A number's value, or the support of its draw.
-#[derive(Clone, Copy)]
-struct Span {
-    lo: f64,
-    hi: f64,
-    drawn: bool,
-}
-
-struct Numbers {
-    values: BTreeMap<String, f64>,
-    supports: BTreeMap<String, (f64, f64)>,
-}
-
-impl Numbers {
-    fn get(&self, path: &str) -> Option<Span> {
-        if let Some(&(lo, hi)) = self.supports.get(path) {
-            return Some(Span {
-                lo,
-                hi,
-                drawn: true,
-            });
-        }
-        self.values.get(path).map(|&v| Span {
-            lo: v,
-            hi: v,
-            drawn: false,
-        })
-    }
-}
+use crate::{geometry, limits};
 
 /// Runs every check of a parsed file; the `[random]` entries of `pinned` draw fields an
 /// override fixed, which are checked as their fixed values.
@@ -79,6 +51,8 @@ pub(crate) fn check_file(
     check_tracker(file, &numbers, report);
     check_road(file, &numbers, report);
     check_ids(file, report);
+    limits::check_budget(file, &numbers, report);
+    geometry::check_geometry(file, &numbers, report);
 }
 
 fn check_name(file: &FileSpec, report: &mut Report<'_>) {

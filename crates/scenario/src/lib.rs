@@ -107,7 +107,10 @@
 mod check;
 mod error;
 mod fields;
+mod geometry;
+mod limits;
 mod locate;
+mod numbers;
 mod overrides;
 mod parse;
 mod random;
