@@ -214,7 +214,11 @@ pub fn measure(batch: &Batch) -> Vec<ScenarioStat> {
 
 /// Reads a baseline file.
 pub fn read_baseline(path: &Path) -> Result<Baseline, BatchError> {
-    let text = std::fs::read_to_string(path).map_err(|source| BatchError::io(path, source))?;
+    // A baseline that cannot be read is a bad input (exit 2), not a failed write.
+    let text = std::fs::read_to_string(path).map_err(|e| BatchError::Baseline {
+        path: path.to_path_buf(),
+        message: format!("cannot be read: {e}"),
+    })?;
     let baseline: Baseline = serde_json::from_str(&text).map_err(|e| BatchError::Baseline {
         path: path.to_path_buf(),
         message: e.to_string(),

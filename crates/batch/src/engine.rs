@@ -132,7 +132,7 @@ where
     let results: Vec<Option<RunRow>> = pool.install(|| {
         jobs.par_iter()
             .map_init(Workspace::new, |workspace, job| {
-                if stop.load(Ordering::Relaxed) {
+                if stop.load(Ordering::Relaxed) || sinks.iter().any(|s| s.broken()) {
                     return None;
                 }
                 let row = run_one(job, workspace, &run);

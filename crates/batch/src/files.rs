@@ -11,8 +11,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), BatchError> {
     let mut name = path.file_name().unwrap_or_default().to_os_string();
     name.push(".tmp");
     let tmp = path.with_file_name(name);
-    std::fs::write(&tmp, bytes).map_err(|e| BatchError::io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| BatchError::io(path, e))
+    let written = std::fs::write(&tmp, bytes)
+        .map_err(|e| BatchError::io(path, e))
+        .and_then(|()| std::fs::rename(&tmp, path).map_err(|e| BatchError::io(path, e)));
+    if written.is_err() {
+        // Nothing half-written stays behind (a full disk leaves a partial temporary file).
+        let _ = std::fs::remove_file(&tmp);
+    }
+    written
 }
 
 /// Creates `dir` and its parents (fine if they exist).

@@ -396,6 +396,10 @@ impl Sink for Journal {
     fn finish(&self) -> Result<(), BatchError> {
         Journal::finish(self)
     }
+
+    fn broken(&self) -> bool {
+        self.lock().error.is_some()
+    }
 }
 
 /// Removes the journal of `dir` (after the batch's records are written); no journal is fine.

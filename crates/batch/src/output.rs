@@ -34,7 +34,8 @@ use crate::worst::write_worst_logs;
 pub const SWEEP_RUNS_FILE: &str = "sweep_runs.csv";
 
 /// Writes every result of `batch` into `out`: the records, the plots and the logs of the
-/// worst runs, replayed from `scenarios`; `version` is the program's code version. Returns
+/// worst runs, replayed from `scenarios` (not for an interrupted batch, which ends within
+/// seconds: its resumed run writes them); `version` is the program's code version. Returns
 /// the files written.
 pub fn write_results(
     batch: &Batch,
@@ -43,6 +44,10 @@ pub fn write_results(
     version: &str,
 ) -> Result<Vec<PathBuf>, BatchError> {
     let mut written = write_tables(batch, out, version)?;
+    if batch.interrupted {
+        // A stopped batch exits within seconds: replaying its worst runs could take minutes.
+        return Ok(written);
+    }
     written.extend(write_worst_logs(
         batch,
         scenarios,

@@ -97,8 +97,13 @@ impl<'a> Session<'a> {
         let jobs = scope.count(shard);
         if jobs > MAX_BATCH_JOBS {
             let message = format!(
-                "{jobs} runs (runs x plans x scenarios x cells{}) are above the limit of                  {MAX_BATCH_JOBS} per process; split the batch with --shard K/N",
-                if shard == Shard::WHOLE { "" } else { " of the shard" }
+                "{jobs} runs (runs x plans x scenarios x cells{}) are above the limit of \
+                 {MAX_BATCH_JOBS} per process; split the batch with --shard K/N",
+                if shard == Shard::WHOLE {
+                    ""
+                } else {
+                    " of the shard"
+                }
             );
             return Err(BatchError::Setting {
                 field: "--runs",

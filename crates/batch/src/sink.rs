@@ -14,4 +14,10 @@ pub trait Sink: Sync {
     fn finish(&self) -> Result<(), BatchError> {
         Ok(())
     }
+
+    /// Whether the sink can no longer take rows (a journal whose write failed): the batch
+    /// then takes no new runs, so a full disk ends it at once instead of after every run.
+    fn broken(&self) -> bool {
+        false
+    }
 }

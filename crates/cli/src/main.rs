@@ -4,6 +4,16 @@
 //! resolves them into the settings that run and returns an exit code. Every input fault
 //! (a bad file, a bad flag, a malformed request) ends with one message per problem on stderr
 //! naming the file, line and field, exit status 2, and nothing written.
+//!
+//! Exit statuses, decided here for every command (README, "Exit statuses"):
+//!
+//! | status | meaning |
+//! |---|---|
+//! | 0 | done |
+//! | 1 | runs failed, or a regression (`regress`) |
+//! | 2 | bad input: a file, a flag, a request, an output directory held by another batch |
+//! | 74 | an input/output failure while reading or writing results (disk full, permissions) |
+//! | 130 | interrupted (Ctrl-C, SIGTERM, SIGHUP): what finished is written |
 
 use std::process::ExitCode;
 
@@ -57,8 +67,44 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(err) => {
-            eprintln!("phantasis: {err:#}");
-            ExitCode::from(2)
+            eprintln!("phantasis: {}", message(&err));
+            ExitCode::from(status(&err))
         }
     }
+}
+
+/// Input faults exit 2.
+const BAD_INPUT: u8 = 2;
+
+/// A failure to read or write files exits 74 (`EX_IOERR` of sysexits.h).
+const IO_FAILURE: u8 = 74;
+
+/// The exit status of an error: [`IO_FAILURE`] when an operating system error on a file is
+/// among its causes, else [`BAD_INPUT`]. (Reading an input file is an input fault: those
+/// errors carry the file's name and the cause as text, not as an I/O error.)
+fn status(err: &anyhow::Error) -> u8 {
+    if err
+        .chain()
+        .any(|cause| cause.downcast_ref::<std::io::Error>().is_some())
+    {
+        IO_FAILURE
+    } else {
+        BAD_INPUT
+    }
+}
+
+/// The error with each cause once: a cause whose text the message already holds (an error
+/// that prints its source) is not repeated.
+fn message(err: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in err.chain() {
+        let part = cause.to_string();
+        if !text.contains(&part) {
+            if !text.is_empty() {
+                text.push_str(": ");
+            }
+            text.push_str(&part);
+        }
+    }
+    text
 }

@@ -118,4 +118,4 @@ pub use grid::{derivatives, initial_pins};
 pub use maneuver::{binary_entropy, decide, postpones};
 pub use policies::{plan_z, weights};
 pub use solve::{plan, SolvePath, SolveStats, SolverOptions, Workspace};
-pub use validate::{validate, PlanError};
+pub use validate::{parse_request, validate, JsonError, PlanError};

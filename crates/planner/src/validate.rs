@@ -1,5 +1,10 @@
 //! Request validation: every number of a [`PlanRequest`] is checked once, here, before any
 //! row is built, and every fault names its field (`objects[0].std[3] = -1 is negative`).
+//!
+//! [`parse_request`] reads planner.md's JSON: objects are written with their field names,
+//! never as positional arrays (serde would read a struct from an array in declaration
+//! order), so the only arrays of a request are `pinned`, `objects` (of objects),
+//! `confirmed` and the per-index series of an object (`mean`, `std`, `speed`, `present`).
 
 use phantasis_model::limits::{
     MAX_HORIZON_STEPS, MAX_PLAN_OBJECTS, MAX_POSITION_M, MAX_REACH_M, MAX_SPEED_MPS, MAX_TS_S,
@@ -49,6 +54,98 @@ fn invalid(field: impl Into<String>, value: impl std::fmt::Display, reason: &str
     }
 }
 
+/// A plan request that is not planner.md's JSON, at its line and column (1-based).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{line}:{column}: {message}")]
+pub struct JsonError {
+    /// Line of the fault.
+    pub line: usize,
+    /// Column of the fault.
+    pub column: usize,
+    /// What is wrong (serde's message, or the field written as an array).
+    pub message: String,
+}
+
+/// The paths (`[]` for any index) where a request holds an array, and whether its entries
+/// are objects.
+const ARRAYS: [(&str, bool); 7] = [
+    ("pinned", false),
+    ("objects", true),
+    ("confirmed", false),
+    ("objects[].mean", false),
+    ("objects[].std", false),
+    ("objects[].speed", false),
+    ("objects[].present", false),
+];
+
+/// The first array of `value` outside [`ARRAYS`] (or an array of `objects` holding something
+/// else than objects): its path.
+fn positional(value: &serde_json::Value, path: &str, pattern: &str) -> Option<String> {
+    use serde_json::Value;
+    match value {
+        Value::Object(map) => map.iter().find_map(|(k, v)| {
+            let join = |p: &str| {
+                if p.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{p}.{k}")
+                }
+            };
+            positional(v, &join(path), &join(pattern))
+        }),
+        Value::Array(list) => {
+            let Some(&(_, of_objects)) = ARRAYS.iter().find(|(p, _)| *p == pattern) else {
+                return Some(path.to_string());
+            };
+            list.iter().enumerate().find_map(|(i, v)| match v {
+                Value::Object(_) if of_objects => {
+                    positional(v, &format!("{path}[{i}]"), &format!("{pattern}[]"))
+                }
+                Value::Object(_) | Value::Array(_) => Some(format!("{path}[{i}]")),
+                _ if of_objects => Some(format!("{path}[{i}]")),
+                _ => None,
+            })
+        }
+        _ => None,
+    }
+}
+
+/// Reads a plan request from planner.md's JSON (unknown fields refused, objects with their
+/// field names, see the module docs); the request still has to pass [`validate`].
+pub fn parse_request(text: &str) -> Result<PlanRequest, JsonError> {
+    let at = |e: serde_json::Error| {
+        let full = e.to_string();
+        let position = format!(" at line {} column {}", e.line(), e.column());
+        JsonError {
+            line: e.line(),
+            column: e.column(),
+            message: full.strip_suffix(&position).unwrap_or(&full).to_string(),
+        }
+    };
+    let value: serde_json::Value = serde_json::from_str(text).map_err(at)?;
+    let shape = match &value {
+        serde_json::Value::Object(_) => positional(&value, "", ""),
+        _ => Some(String::new()),
+    };
+    if let Some(path) = shape {
+        let what = if path.is_empty() {
+            "the request".to_string()
+        } else {
+            format!("`{path}`")
+        };
+        // serde_json's values carry no position: the fault is named by its path.
+        return Err(JsonError {
+            line: 1,
+            column: 1,
+            message: format!(
+                "{what} is written as an array or holds one where an object or a number is \
+                 expected; write objects with their field names (planner.md)"
+            ),
+        });
+    }
+    serde_json::from_str(text).map_err(at)
+}
+
 /// The domain a number must lie in.
 #[derive(Clone, Copy)]
 enum Domain {
@@ -84,11 +181,22 @@ fn check(field: &str, value: f64, domain: Domain) -> Result<(), PlanError> {
     }
 }
 
+/// A number as a message shows it: as written, or in exponent form when that is long
+/// (`1e-300`, not three hundred zeros).
+fn shown(value: f64) -> String {
+    let plain = value.to_string();
+    if plain.len() > 24 {
+        format!("{value:e}")
+    } else {
+        plain
+    }
+}
+
 /// `value` (finite) at most `bound` in magnitude (see [`phantasis_model::limits`]).
 fn within(field: impl Into<String>, value: f64, bound: f64, what: &str) -> Result<(), PlanError> {
     if value.abs() > bound {
         let reason = format!("is beyond the limit of {bound} {what}");
-        return Err(invalid(field, value, &reason));
+        return Err(invalid(field, shown(value), &reason));
     }
     Ok(())
 }
@@ -127,7 +235,7 @@ fn check_params(p: &PlannerParams) -> Result<(), PlanError> {
     }
     if !(MIN_TS_S..=MAX_TS_S).contains(&p.ts) {
         let reason = format!("is outside [{MIN_TS_S}, {MAX_TS_S}] s");
-        return Err(invalid("params.ts", p.ts, &reason));
+        return Err(invalid("params.ts", shown(p.ts), &reason));
     }
     within("params.v_ref", p.v_ref, MAX_SPEED_MPS, "m/s")?;
     within("params.v_max", p.v_max, MAX_SPEED_MPS, "m/s")?;
@@ -210,7 +318,7 @@ fn check_series(
             let reason = format!("is farther than the limit of {bound} {unit} from {centre}");
             return Err(invalid(
                 format!("objects[{index}].{series}[{i}]"),
-                value,
+                shown(value),
                 &reason,
             ));
         }
@@ -352,7 +460,7 @@ pub fn validate(request: &PlanRequest) -> Result<(), PlanError> {
         let from = if i == 0 { 0.0 } else { request.pinned[0] };
         if (s - from).abs() > bound {
             let reason = format!("is farther than the limit of {bound} m from {from}");
-            return Err(invalid(format!("pinned[{i}]"), s, &reason));
+            return Err(invalid(format!("pinned[{i}]"), shown(s), &reason));
         }
         if i > 0 && s < request.pinned[i - 1] {
             let reason = format!(
@@ -360,7 +468,7 @@ pub fn validate(request: &PlanRequest) -> Result<(), PlanError> {
                 i - 1,
                 request.pinned[i - 1]
             );
-            return Err(invalid(format!("pinned[{i}]"), s, &reason));
+            return Err(invalid(format!("pinned[{i}]"), shown(s), &reason));
         }
     }
     if request.objects.len() > MAX_PLAN_OBJECTS {

@@ -6,7 +6,9 @@ mod common;
 use phantasis_model::{
     DetectorRates, ObjectPrediction, PlanRequest, PlanResult, PlannerParams, Policy, Weighting,
 };
-use phantasis_planner::{initial_pins, plan, validate, weights, PlanError, Workspace};
+use phantasis_planner::{
+    initial_pins, parse_request, plan, validate, weights, PlanError, Workspace,
+};
 
 fn object(
     id: u64,
@@ -489,4 +491,34 @@ fn numbers_beyond_the_limits_are_refused_naming_their_field() {
     let near = request.pinned[0] + MAX_REACH_M;
     request.objects[1].mean.iter_mut().for_each(|m| *m = near);
     assert_eq!(validate(&request), Ok(()));
+}
+
+/// Objects are written with their field names; serde alone would read the request
+/// `[{}, {"tp":0.9,"fp":0.1}, "C", [0,1.39,2.78], []]` field by field.
+#[test]
+fn positional_arrays_for_objects_are_refused_naming_the_field() {
+    let valid = serde_json::to_string(&scene(Policy::C)).expect("json");
+    assert_eq!(parse_request(&valid).expect("parses"), scene(Policy::C));
+    let cases = [
+        (r#"[{}, {"tp":0.9,"fp":0.1}, "C", [0,1.39,2.78], []]"#.to_string(), "the request"),
+        (
+            valid.replacen(r#""detector":{"tp":0.9,"fp":0.1"#, r#""detector":[0.9,0.1],"x":{"tp":0.9,"fp":0.1"#, 1),
+            "`detector`",
+        ),
+        (
+            r#"{"detector":{"tp":0.9,"fp":0.1},"policy":"C","pinned":[0,1.39,2.78],"objects":[[1,0.5,[40],[1],[0]]]}"#.to_string(),
+            "`objects[0]`",
+        ),
+        (
+            r#"{"detector":{"tp":0.9,"fp":0.1},"policy":"C","pinned":[[0],1.39,2.78]}"#.to_string(),
+            "`pinned[0]`",
+        ),
+    ];
+    for (text, needle) in cases {
+        let err = parse_request(&text).expect_err("refused").to_string();
+        assert!(
+            err.contains(&format!("{needle} is written as an array")),
+            "{text}: {err}"
+        );
+    }
 }

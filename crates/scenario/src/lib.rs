@@ -114,6 +114,7 @@ mod numbers;
 mod overrides;
 mod parse;
 mod random;
+mod shape;
 mod spec;
 
 use std::path::Path;
@@ -341,6 +342,7 @@ impl Scenario {
             failed: Default::default(),
             problems: Vec::new(),
         };
+        shape::check_shapes(&doc, &mut report);
         let file = parse::read_tables(&doc, &mut report);
         let entries = parse::read_random(&doc, &mut report);
         check::check_file(&file, &entries, pinned, &mut report);

@@ -189,6 +189,10 @@ fn pick<T: DeserializeOwned>(
     key: &'static str,
     report: &mut Report<'_>,
 ) -> Option<T> {
+    // A table already refused (a positional array in it) is not read.
+    if report.failed.contains(key) {
+        return None;
+    }
     let de = toml_edit::de::Deserializer::from(doc.clone());
     match (Pick {
         key,

@@ -105,6 +105,46 @@ pub fn shard(flag: Option<&str>, problems: &mut Vec<String>) -> Shard {
     }
 }
 
+/// Checks, before any work, that the file `path` of the flag `flag` can be written: its
+/// directory exists and takes a new file, and the path is not a directory. The error names
+/// the flag and the path (exit 2).
+pub fn writable_file(flag: &str, path: &Path) -> anyhow::Result<()> {
+    let shown = path.display();
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        return Err(anyhow!(
+            "{flag} {shown}: the directory {} does not exist",
+            dir.display()
+        ));
+    }
+    if path.is_dir() {
+        return Err(anyhow!("{flag} {shown}: is a directory"));
+    }
+    let Some(name) = path.file_name() else {
+        return Err(anyhow!("{flag} {shown}: names no file"));
+    };
+    let probe = dir.join(format!(
+        ".{}.{}.probe",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&probe)
+        .map_err(|e| {
+            anyhow!(
+                "{flag} {shown}: cannot be written in {}: {e}",
+                dir.display()
+            )
+        })?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
 /// Says on stderr that `--resume` found no journal in `out`, when it did not.
 pub fn note_fresh_start(resumed_nothing: bool, out: &Path) {
     if resumed_nothing {
@@ -138,7 +178,17 @@ pub fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
         if handler_stop.swap(true, Ordering::SeqCst) {
             std::process::exit(130);
         }
-        eprintln!("\nphantasis: stopping after the runs in progress (Ctrl-C again to quit now)");
+        // On a terminal the progress bar's line is cleared first; elsewhere the message is the
+        // first thing on its line (no empty line before it).
+        let clear = if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+            "\r\x1b[2K"
+        } else {
+            ""
+        };
+        eprintln!(
+            "{clear}phantasis: stopping after the runs in progress, without the worst-run \
+             logs (Ctrl-C again to quit now)"
+        );
     })
     .map_err(|e| anyhow!("cannot install the Ctrl-C handler: {e}"))?;
     Ok(stop)

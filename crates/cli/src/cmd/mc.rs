@@ -183,8 +183,8 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let failed = load::report_failures(batch.failed().map(|row| FailureLine { cell: None, row }));
     if batch.interrupted {
         eprintln!(
-            "phantasis: interrupted; {} of {} runs finished and were written; \
-             the same command with --resume goes on",
+            "phantasis: interrupted; {} of {} runs finished and were written, without \
+             the worst-run logs; the same command with --resume goes on and writes them",
             batch.rows.len(),
             batch.planned
         );

@@ -12,7 +12,6 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::anyhow;
 use phantasis_batch::merge::{merge, Merged};
 use phantasis_batch::row::FailureLine;
 
@@ -31,8 +30,7 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
-    let (merged, written) =
-        merge(&args.dirs, &args.out, load::CODE_VERSION).map_err(|e| anyhow!("{e}"))?;
+    let (merged, written) = merge(&args.dirs, &args.out, load::CODE_VERSION)?;
     println!(
         "{} shards merged into {}: {} files",
         args.dirs.len(),

@@ -12,7 +12,7 @@ use std::process::ExitCode;
 
 use anyhow::{anyhow, Context};
 use phantasis_runner::model::PlanRequest;
-use phantasis_runner::planner::{plan, Workspace};
+use phantasis_runner::planner::{parse_request, plan, Workspace};
 
 /// Flags of `phantasis plan`.
 #[derive(Debug, clap::Args)]
@@ -37,17 +37,12 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         let mut text = String::new();
         std::io::stdin()
             .read_to_string(&mut text)
-            .with_context(|| format!("{name}: cannot read"))?;
+            .map_err(|e| anyhow!("{name}: cannot be read: {e}"))?;
         text
     } else {
-        std::fs::read_to_string(&args.input).with_context(|| format!("{name}: cannot read"))?
+        std::fs::read_to_string(&args.input).map_err(|e| anyhow!("{name}: cannot be read: {e}"))?
     };
-    let request: PlanRequest = serde_json::from_str(&text).map_err(|e| {
-        let full = e.to_string();
-        let position = format!(" at line {} column {}", e.line(), e.column());
-        let message = full.strip_suffix(&position).unwrap_or(&full);
-        anyhow!("{name}:{}:{}: {message}", e.line(), e.column())
-    })?;
+    let request: PlanRequest = parse_request(&text).map_err(|e| anyhow!("{name}:{e}"))?;
     let result = plan(&request, &mut Workspace::new()).map_err(|e| anyhow!("{name}: {e}"))?;
     let json = if args.pretty {
         serde_json::to_string_pretty(&result)

@@ -53,10 +53,10 @@ pub struct Args {
 fn relative(dir: &Path, file: &Path) -> anyhow::Result<String> {
     let d = dir
         .canonicalize()
-        .with_context(|| format!("{}: cannot be resolved", dir.display()))?;
+        .map_err(|e| anyhow!("{}: cannot be resolved: {e}", dir.display()))?;
     let f = file
         .canonicalize()
-        .with_context(|| format!("{}: cannot be resolved", file.display()))?;
+        .map_err(|e| anyhow!("{}: cannot be resolved: {e}", file.display()))?;
     let dc: Vec<Component> = d.components().collect();
     let fc: Vec<Component> = f.components().collect();
     let common = dc.iter().zip(&fc).take_while(|(a, b)| a == b).count();

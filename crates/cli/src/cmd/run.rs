@@ -47,6 +47,14 @@ fn parse_plan(s: &str) -> Result<Policy, String> {
 /// Runs the command.
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let scenario = super::load::scenario(&args.file, &args.set.set)?;
+    // The output paths are checked before the episode runs: nothing is written unless all
+    // can be.
+    if let Some(path) = &args.mcap {
+        super::load::writable_file("--mcap", path)?;
+    }
+    if let Some(path) = &args.plot {
+        super::load::writable_file("--plot", path)?;
+    }
     let (instance, record) = drive(
         &scenario,
         Driver::Planner(args.plan),
