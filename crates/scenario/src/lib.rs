@@ -103,6 +103,18 @@
 //! `b_safe <= -accel_min_mps2`); the road is at least `v_max · duration_s` long; a polyline
 //! has two or more points and no repeated consecutive point; ids are unique over objects,
 //! phantoms and the suspect.
+//!
+//! **What a run needs** (the `geometry` module), so that `validate` refuses what every run
+//! would: an arc turns less than a full circle; the path's curvature (an arc's, a polyline
+//! vertex's) is at most `tan(steer_max_rad) / wheelbase_m`; a polyline turns by less than
+//! 90° at each point (no cusp); no real object present at t = 0 overlaps the ego's box.
+//!
+//! **The budget** (the `limits` module, from `phantasis_model::limits`): the vehicle steps
+//! and object steps of an episode, the number of objects, phantoms, occluders, crossings and
+//! polyline points, the magnitude of positions and speeds, the planner's `ts` and `n`.
+//!
+//! **Shapes** (the `shape` module): tables are written with their field names; an array
+//! where a table or a value is expected (`episode = [2.0, 0.01]`) is refused.
 
 mod check;
 mod error;
