@@ -58,12 +58,18 @@ pub fn write_results(
 }
 
 /// Everything of [`write_results`] but the logs: the records, the plots and the report
-/// page, with `plots/` and `logs/` created and emptied of older `.svg` and `.mcap` files.
+/// page, with `plots/` and `logs/` created and emptied of older `.svg` and `.mcap` files
+/// (and the three directories of temporary `.tmp` files a killed writer left).
 pub fn write_tables(batch: &Batch, out: &Path, version: &str) -> Result<Vec<PathBuf>, BatchError> {
     let plots = out.join("plots");
     let logs = out.join("logs");
     for dir in [out, &plots, &logs] {
         create_dir(dir)?;
+    }
+    // Temporary files of a writer killed between its write and its rename (SIGKILL, a
+    // power cut): the lock says no other writer is at work here.
+    for dir in [out, &plots, &logs] {
+        remove_with_extension(dir, "tmp")?;
     }
     remove_with_extension(&plots, "svg")?;
     remove_with_extension(&logs, "mcap")?;

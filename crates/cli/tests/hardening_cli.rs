@@ -349,3 +349,25 @@ fn a_batch_stopped_by_sigterm_skips_the_worst_run_logs_and_resumes_to_the_whole(
     assert!(o.status.success(), "{}", stderr(&o));
     assert_same(&whole, &stopped);
 }
+
+#[test]
+fn temporary_files_a_killed_writer_left_are_removed_by_the_next_batch() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let file = write(dir.path(), "small.toml", SMALL);
+    let out = dir.path().join("out");
+    std::fs::create_dir_all(out.join("logs")).expect("mkdir");
+    std::fs::create_dir_all(out.join("plots")).expect("mkdir");
+    let left = [
+        out.join("summary.json.tmp"),
+        out.join("plots/small.svg.tmp"),
+        out.join("logs/.small_C_1.mcap.4242.0.tmp"),
+    ];
+    for p in &left {
+        std::fs::write(p, b"half").expect("write");
+    }
+    let o = phantasis(&["mc", &file, "--runs", "2", "--out", path(&out)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for p in &left {
+        assert!(!p.exists(), "{} left behind", p.display());
+    }
+}
