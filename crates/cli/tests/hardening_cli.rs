@@ -6,31 +6,20 @@
 
 mod common;
 
-use std::io::Write as _;
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
 
-use common::{assert_same, path, phantasis, scenario, spawn_until_journaled};
+use common::{
+    assert_same, path, phantasis, phantasis_stdin, scenario, spawn_until_journaled,
+    spawn_until_journaled_with,
+};
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 fn plan_stdin(input: &str) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_phantasis"))
-        .args(["plan", "--input", "-"])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawns");
-    child
-        .stdin
-        .take()
-        .expect("stdin")
-        .write_all(input.as_bytes())
-        .expect("writes");
-    child.wait_with_output().expect("waits")
+    phantasis_stdin(&["plan", "--input", "-"], input)
 }
 
 /// One line on stderr holding `needle`, exit 2, nothing on stdout.
@@ -308,21 +297,7 @@ fn a_batch_stopped_by_sigterm_skips_the_worst_run_logs_and_resumes_to_the_whole(
     let stopped = root.path().join("stopped");
     let mut args = with_out(&stopped, &[]);
     args.retain(|a| a != "--progress" && a != "none");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_phantasis"))
-        .args(&args)
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawns");
-    let journal = stopped.join("runs.partial.csv");
-    while std::fs::read_to_string(&journal).map_or(0, |t| t.lines().count()) <= 2 {
-        assert!(
-            child.try_wait().expect("waits").is_none(),
-            "ended before a flush"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(10));
-    }
+    let (child, _) = spawn_until_journaled_with(&args, &stopped, Stdio::piped());
     let term = Command::new("kill")
         .args(["-TERM", &child.id().to_string()])
         .status()

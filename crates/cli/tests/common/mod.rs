@@ -18,6 +18,25 @@ pub fn phantasis<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
         .expect("the binary runs")
 }
 
+/// The binary run with `args` and `input` on its standard input, its output captured.
+pub fn phantasis_stdin(args: &[&str], input: &str) -> Output {
+    use std::io::Write;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_phantasis"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    child
+        .stdin
+        .take()
+        .expect("stdin")
+        .write_all(input.as_bytes())
+        .expect("write stdin");
+    child.wait_with_output().expect("the binary ends")
+}
+
 /// The standard output of a run of `args` that must succeed.
 pub fn ok<S: AsRef<std::ffi::OsStr> + std::fmt::Debug>(args: &[S]) -> String {
     let o = phantasis(args);
@@ -73,11 +92,16 @@ pub fn assert_same(a: &Path, b: &Path) {
 /// The binary started with `args` (output in `out`), once its journal holds a flushed run
 /// (more than its two header lines); the run must still be going then.
 pub fn spawn_until_journaled(args: &[String], out: &Path) -> (Child, PathBuf) {
+    spawn_until_journaled_with(args, out, Stdio::null())
+}
+
+/// [`spawn_until_journaled`] with the child's standard error going to `stderr`.
+pub fn spawn_until_journaled_with(args: &[String], out: &Path, stderr: Stdio) -> (Child, PathBuf) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_phantasis"))
         .args(args)
         .stdin(Stdio::null())
         .stdout(Stdio::null())
-        .stderr(Stdio::null())
+        .stderr(stderr)
         .spawn()
         .expect("spawns");
     let journal = out.join("runs.partial.csv");
