@@ -108,3 +108,26 @@ fn message(err: &anyhow::Error) -> String {
     }
     text
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_io_failure_exits_74_with_its_cause_once_and_input_faults_exit_2() {
+        let full = std::io::Error::from_raw_os_error(28);
+        let cause = full.to_string();
+        let err = anyhow::Error::new(phantasis_batch::BatchError::io(
+            std::path::Path::new("out/runs.partial.csv"),
+            full,
+        ));
+        let text = message(&err);
+        assert_eq!(text.matches(&cause).count(), 1, "{text}");
+        assert_eq!(text, format!("out/runs.partial.csv: {cause}"));
+        assert_eq!(status(&err), IO_FAILURE);
+        let wrapped = err.context("mc");
+        assert_eq!(message(&wrapped), format!("mc: out/runs.partial.csv: {cause}"));
+        let fault = anyhow::anyhow!("x.toml:3:1: sensor.tp = 1.3 is outside [0, 1]");
+        assert_eq!(status(&fault), BAD_INPUT);
+    }
+}
