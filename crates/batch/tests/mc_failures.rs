@@ -292,3 +292,50 @@ fn the_collision_rate_is_split_by_avoidable() {
         "{md}"
     );
 }
+
+/// A sink that breaks after `limit` rows, as a journal on a disk that filled up.
+struct BreaksAfter {
+    limit: usize,
+    done: std::sync::atomic::AtomicUsize,
+}
+
+impl phantasis_batch::sink::Sink for BreaksAfter {
+    fn finished(&self, _cell: usize, _row: &RunRow) {
+        self.done.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+    }
+
+    fn finish(&self) -> Result<(), phantasis_batch::BatchError> {
+        Err(phantasis_batch::BatchError::io(
+            std::path::Path::new("runs.partial.csv"),
+            std::io::Error::from_raw_os_error(28),
+        ))
+    }
+
+    fn broken(&self) -> bool {
+        self.done.load(std::sync::atomic::Ordering::SeqCst) >= self.limit
+    }
+}
+
+#[test]
+fn a_broken_sink_stops_the_batch_taking_runs_and_fails_it() {
+    let set = scenarios(&["free_road"]);
+    let stop = AtomicBool::new(false);
+    let broken = BreaksAfter {
+        limit: 4,
+        done: Default::default(),
+    };
+    let settings = settings(1);
+    let work = Work::mc(&set, &settings);
+    let err = run_mc(
+        &work,
+        Selection::default(),
+        &[&broken],
+        &stop,
+        common::stand_in_run,
+    )
+    .expect_err("the write failure ends the batch");
+    assert!(err.to_string().contains("runs.partial.csv"), "{err}");
+    // One worker: after the fourth row the sink is broken and no other run starts (of the
+    // 3 × RUNS of the batch).
+    assert_eq!(broken.done.load(std::sync::atomic::Ordering::SeqCst), 4);
+}

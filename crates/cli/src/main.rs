@@ -126,7 +126,10 @@ mod tests {
         assert_eq!(text, format!("out/runs.partial.csv: {cause}"));
         assert_eq!(status(&err), IO_FAILURE);
         let wrapped = err.context("mc");
-        assert_eq!(message(&wrapped), format!("mc: out/runs.partial.csv: {cause}"));
+        assert_eq!(
+            message(&wrapped),
+            format!("mc: out/runs.partial.csv: {cause}")
+        );
         let fault = anyhow::anyhow!("x.toml:3:1: sensor.tp = 1.3 is outside [0, 1]");
         assert_eq!(status(&fault), BAD_INPUT);
     }
