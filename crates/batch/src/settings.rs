@@ -4,6 +4,7 @@
 //! Every problem names the flag that sets it, as the command line does, and all problems are
 //! reported at once.
 
+use phantasis_model::limits::MAX_THREADS;
 use phantasis_model::Policy;
 
 use crate::error::BatchError;
@@ -149,6 +150,16 @@ impl SettingsBuilder {
             problems.push(BatchError::setting(
                 "--threads",
                 "0 threads: must be at least 1",
+            ));
+        }
+        if self.threads > MAX_THREADS {
+            problems.push(BatchError::setting(
+                "--threads",
+                format!(
+                    "{} threads: above the limit of {MAX_THREADS} (each worker holds an \
+                     episode's memory)",
+                    self.threads
+                ),
             ));
         }
         if !problems.is_empty() {

@@ -346,3 +346,22 @@ fn temporary_files_a_killed_writer_left_are_removed_by_the_next_batch() {
         assert!(!p.exists(), "{} left behind", p.display());
     }
 }
+
+#[test]
+fn more_worker_threads_than_the_limit_are_refused() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let file = write(dir.path(), "small.toml", SMALL);
+    let out = dir.path().join("out");
+    let o = phantasis(&[
+        "mc",
+        &file,
+        "--runs",
+        "2",
+        "--threads",
+        "100000",
+        "--out",
+        path(&out),
+    ]);
+    assert_refused(&o, "--threads: 100000 threads: above the limit of 256");
+    assert!(!out.exists());
+}

@@ -20,7 +20,8 @@
 //! - **One batch**: a batch keeps the row of every finished run in memory (about 1 KiB each)
 //!   to sort and summarize them, so one process (one shard) runs at most [`MAX_BATCH_JOBS`]
 //!   jobs (runs × plans × scenarios × sweep cells), 2 GiB of rows. A bigger batch is split
-//!   into shards (`--shard K/N`), each within the limit.
+//!   into shards (`--shard K/N`), each within the limit. A batch holds one episode per worker
+//!   thread, at most [`MAX_THREADS`].
 //!
 //! The numeric ranges keep numbers where the arithmetic means something: a planner step
 //! `ts` in [[`MIN_TS_S`], [`MAX_TS_S`]], positions within [`MAX_POSITION_M`] of the origin and
@@ -30,10 +31,12 @@
 /// Memory budget of one episode, bytes.
 pub const EPISODE_BUDGET_BYTES: u64 = 1 << 30;
 
-/// Memory of one recorded vehicle step without objects, bytes (measured, rounded up).
+/// Memory of one recorded vehicle step without objects, bytes (measured: 231 B, 1e6 steps of
+/// plan C in 226 MiB; rounded up).
 pub const STEP_BYTES: u64 = 256;
 
-/// Memory of one object in one recorded vehicle step, bytes (measured, rounded up).
+/// Memory of one object in one recorded vehicle step, bytes (measured: 71 B, 256 objects over
+/// 12 000 steps in 218 MiB; rounded up).
 pub const OBJECT_STEP_BYTES: u64 = 256;
 
 /// The most vehicle steps (`duration_s / dt_s`) of one episode: 1e6 steps, 10 000 s at the
@@ -72,6 +75,9 @@ pub const MAX_REACH_M: f64 = 10_000.0;
 
 /// The largest magnitude of a speed, m/s (360 km/h).
 pub const MAX_SPEED_MPS: f64 = 100.0;
+
+/// The most worker threads of a batch (`--threads`): each holds one episode's memory.
+pub const MAX_THREADS: usize = 256;
 
 /// The most jobs (runs × plans × scenarios × sweep cells) of one batch process.
 pub const MAX_BATCH_JOBS: u64 = 2_000_000;
