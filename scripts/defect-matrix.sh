@@ -129,7 +129,10 @@ echo "== journal tampering"
 PA="$ROOT/scenarios/phantom_ahead.toml"
 "$BIN" mc "$PA" --runs 400 --log-worst 0 --threads 2 --progress none --out base >/dev/null 2>&1 &
 pid=$!
-while [[ $(lines base/runs.partial.csv) -le 4 ]]; do sleep 0.05; done
+while [[ $(lines base/runs.partial.csv) -le 4 ]]; do
+    kill -0 "$pid" 2>/dev/null || break
+    sleep 0.05
+done
 kill -9 "$pid"
 wait "$pid" 2>/dev/null
 cp base/runs.partial.csv journal.orig
@@ -161,7 +164,10 @@ tamper "an altered copy inserted before its row" "lines.insert(2, lines[2].repla
 echo "== one writer per --out"
 "$BIN" mc "$PA" --runs 200 --log-worst 0 --threads 1 --progress none --out shared --seed 1 >/dev/null 2>&1 &
 pid=$!
-while [[ ! -e shared/.phantasis.lock ]]; do sleep 0.05; done
+while [[ $(lines shared/runs.partial.csv) -le 2 ]]; do
+    kill -0 "$pid" 2>/dev/null || break
+    sleep 0.05
+done
 case_ "a second mc on a held --out" 2 mc "$PA" --runs 200 --log-worst 0 --threads 1 --progress none --out shared --seed 2
 kill -9 "$pid"
 wait "$pid" 2>/dev/null
@@ -171,7 +177,10 @@ CUT="$ROOT/scenarios/cut_in.toml"
 "$BIN" mc "$CUT" --runs 150 --log-worst 100 --threads 2 --progress none --out term-whole >/dev/null 2>&1
 "$BIN" mc "$CUT" --runs 150 --log-worst 100 --threads 2 --progress lines --out term >/dev/null 2>term.err &
 pid=$!
-while [[ $(lines term/runs.partial.csv) -le 2 ]]; do sleep 0.05; done
+while [[ $(lines term/runs.partial.csv) -le 2 ]]; do
+    kill -0 "$pid" 2>/dev/null || break
+    sleep 0.05
+done
 start=$(date +%s.%N)
 kill -TERM "$pid"
 wait "$pid"
