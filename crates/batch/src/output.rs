@@ -34,7 +34,8 @@ use crate::worst::write_worst_logs;
 pub const SWEEP_RUNS_FILE: &str = "sweep_runs.csv";
 
 /// Writes every result of `batch` into `out`: the records, the plots and the logs of the
-/// worst runs, replayed from `scenarios`; `version` is the program's code version. Returns
+/// worst runs, replayed from `scenarios` (not for an interrupted batch, which ends within
+/// seconds: its resumed run writes them); `version` is the program's code version. Returns
 /// the files written.
 pub fn write_results(
     batch: &Batch,
@@ -43,6 +44,10 @@ pub fn write_results(
     version: &str,
 ) -> Result<Vec<PathBuf>, BatchError> {
     let mut written = write_tables(batch, out, version)?;
+    if batch.interrupted {
+        // A stopped batch exits within seconds: replaying its worst runs could take minutes.
+        return Ok(written);
+    }
     written.extend(write_worst_logs(
         batch,
         scenarios,
@@ -53,12 +58,18 @@ pub fn write_results(
 }
 
 /// Everything of [`write_results`] but the logs: the records, the plots and the report
-/// page, with `plots/` and `logs/` created and emptied of older `.svg` and `.mcap` files.
+/// page, with `plots/` and `logs/` created and emptied of older `.svg` and `.mcap` files
+/// (and the three directories of temporary `.tmp` files a killed writer left).
 pub fn write_tables(batch: &Batch, out: &Path, version: &str) -> Result<Vec<PathBuf>, BatchError> {
     let plots = out.join("plots");
     let logs = out.join("logs");
     for dir in [out, &plots, &logs] {
         create_dir(dir)?;
+    }
+    // Temporary files of a writer killed between its write and its rename (SIGKILL, a
+    // power cut): the lock says no other writer is at work here.
+    for dir in [out, &plots, &logs] {
+        remove_with_extension(dir, "tmp")?;
     }
     remove_with_extension(&plots, "svg")?;
     remove_with_extension(&logs, "mcap")?;

@@ -103,14 +103,30 @@
 //! `b_safe <= -accel_min_mps2`); the road is at least `v_max · duration_s` long; a polyline
 //! has two or more points and no repeated consecutive point; ids are unique over objects,
 //! phantoms and the suspect.
+//!
+//! **What a run needs** (the `geometry` module), so that `validate` refuses what every run
+//! would: an arc turns less than a full circle; the path's curvature (an arc's, a polyline
+//! vertex's) is at most `tan(steer_max_rad) / wheelbase_m`; a polyline turns by less than
+//! 90° at each point (no cusp); no real object present at t = 0 overlaps the ego's box.
+//!
+//! **The budget** (the `limits` module, from `phantasis_model::limits`): the vehicle steps
+//! and object steps of an episode, the number of objects, phantoms, occluders, crossings and
+//! polyline points, the magnitude of positions and speeds, the planner's `ts` and `n`.
+//!
+//! **Shapes** (the `shape` module): tables are written with their field names; an array
+//! where a table or a value is expected (`episode = [2.0, 0.01]`) is refused.
 
 mod check;
 mod error;
 mod fields;
+mod geometry;
+mod limits;
 mod locate;
+mod numbers;
 mod overrides;
 mod parse;
 mod random;
+mod shape;
 mod spec;
 
 use std::path::Path;
@@ -338,6 +354,7 @@ impl Scenario {
             failed: Default::default(),
             problems: Vec::new(),
         };
+        shape::check_shapes(&doc, &mut report);
         let file = parse::read_tables(&doc, &mut report);
         let entries = parse::read_random(&doc, &mut report);
         check::check_file(&file, &entries, pinned, &mut report);
