@@ -2,7 +2,8 @@
 # The cluster test: starts the local single-node Slurm (local-cluster.sh), submits a 4-shard
 # `phantasis mc` (2 scenarios × 40 runs) through submit.sh, waits for the array and the
 # merge, checks that every job COMPLETED, and compares the merged directory with a
-# single-machine run of the same command, byte for byte (all but the wall-clock timing.csv).
+# single-machine run of the same command, byte for byte (all but the wall-clock timing.csv and
+# replans.csv).
 # Stops the cluster on exit. Uses $PHANTASIS_BIN (default target/release/phantasis; built
 # here if missing). Needs root.
 set -euo pipefail
@@ -69,8 +70,8 @@ check_completed "$merge" 1
 t2=$(now)
 "$bin" mc "${args[@]}" --threads 2 --out "$work/single" >/dev/null
 echo "ci-test: single-machine run in $(since "$t2") s"
-diff -r -x timing.csv "$work/single" "$work/cluster/merged"
-files=$(find "$work/cluster/merged" -type f ! -name timing.csv | wc -l)
+diff -r -x timing.csv -x replans.csv "$work/single" "$work/cluster/merged"
+files=$(find "$work/cluster/merged" -type f ! -name timing.csv ! -name replans.csv | wc -l)
 echo "ci-test: merged result of 4 shards equals the single-machine run byte for byte ($files files)"
 
 # A lost or failed task is re-run alone by resubmitting its index, then the merge again.
@@ -87,5 +88,5 @@ wait_jobs "$again,$remerge"
 echo "ci-test: task 2 alone and the merge done in $(since "$t3") s"
 check_completed "$again" 1
 check_completed "$remerge" 1
-diff -r -x timing.csv "$work/single" "$work/cluster/merged"
+diff -r -x timing.csv -x replans.csv "$work/single" "$work/cluster/merged"
 echo "ci-test: after re-running task 2 alone, the merge still equals the single-machine run"

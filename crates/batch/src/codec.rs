@@ -9,14 +9,18 @@
 //! `set`, `error`. A sweep's `runs.csv` ([`Layout::SweepRuns`]) starts with `cell` (the
 //! cell's index in grid order) and one column per axis (the cell's value, by the axis's
 //! path). The journal and `sweep_runs.csv` ([`Layout::Journal`]) start with `cell`, leave
-//! out `set` (the configuration they belong to has it) and add the two solve times of
-//! `timing.csv` last, and keep an error message verbatim (CSV quoting keeps its line
-//! breaks), where `runs.csv` writes it on one line.
+//! out `set` (the configuration they belong to has it) and add the solve-time columns of
+//! `timing.csv` last ([`SOLVE_COLUMNS`]: the median and largest solve time, the replans per
+//! deciding stage and the solve-time histogram), and keep an error message verbatim (CSV
+//! quoting keeps its line breaks), where `runs.csv` writes it on one line.
 //!
 //! Text of a field: a flag is `true` / `false`, a number Rust's shortest round-trip text
 //! ([`fmt_f64`]: reading it back gives the same bits; `inf` for an infinite one), a count an
-//! integer; a value that does not exist (a metric of a failed run, a number the run does not
-//! have, a draw of another scenario, an unknown ground truth) is an empty field. `set` is the
+//! integer; the solve-time histogram `solve_us_bins` its filled bins as `LOWER:COUNT` (the
+//! bin's lower edge, µs, and its replans; [`phantasis_runner::replan_times`]) in order of
+//! time, separated by spaces; a value that does not exist (a metric of a failed run, a
+//! number the run does not have, a draw of another scenario, an unknown ground truth) is an
+//! empty field. `set` is the
 //! run's `--set` flags, shell-quoted ([`phantasis_scenario::set_flags`]): `phantasis run FILE
 //! --plan P --seed SEED` followed by it reproduces the row.
 
@@ -26,6 +30,7 @@ use std::path::Path;
 use csv::StringRecord;
 use phantasis_model::Policy;
 use phantasis_runner::metrics::Metrics;
+use phantasis_runner::replan_times::{PathCounts, ReplanTimes};
 use serde::{Deserialize, Serialize, Serializer};
 
 use crate::error::BatchError;
@@ -60,18 +65,64 @@ pub const DRAW_PREFIX: &str = "random.";
 /// The columns before the draws and metrics.
 const KEY_COLUMNS: [&str; 6] = ["scenario", "plan", "run", "seed", "suspect_real", "status"];
 
-/// The solve-time columns of `timing.csv` and the journal.
-const SOLVE_COLUMNS: [&str; 2] = ["solve_us_p50", "solve_us_max"];
+/// The solve-time columns of `timing.csv` and the journal: the run's median and largest
+/// solve time, its replans per deciding stage and its solve-time histogram.
+pub const SOLVE_COLUMNS: [&str; 7] = [
+    "solve_us_p50",
+    "solve_us_max",
+    "certificate",
+    "clarabel",
+    "hold",
+    "plan_z",
+    "solve_us_bins",
+];
 
-/// Column names of `timing.csv`, in order.
-pub const TIMING_COLUMNS: [&str; 6] = [
+/// Column names of `timing.csv`, in order: the run's keys, then [`SOLVE_COLUMNS`].
+pub const TIMING_COLUMNS: [&str; 11] = [
     "scenario",
     "plan",
     "run",
     "seed",
-    "solve_us_p50",
-    "solve_us_max",
+    SOLVE_COLUMNS[0],
+    SOLVE_COLUMNS[1],
+    SOLVE_COLUMNS[2],
+    SOLVE_COLUMNS[3],
+    SOLVE_COLUMNS[4],
+    SOLVE_COLUMNS[5],
+    SOLVE_COLUMNS[6],
 ];
+
+/// The fields of the [`SOLVE_COLUMNS`] of a run with metrics `m` (empty for a failed run).
+fn solve_fields(m: Option<&Metrics>) -> [String; 7] {
+    let Some(m) = m else {
+        return Default::default();
+    };
+    let p = m.replans.paths();
+    let bins: Vec<String> = m
+        .replans
+        .bins()
+        .map(|(lo, n)| format!("{lo}:{n}"))
+        .collect();
+    [
+        m.solve_us_p50.to_string(),
+        m.solve_us_max.to_string(),
+        p.certificate.to_string(),
+        p.clarabel.to_string(),
+        p.hold.to_string(),
+        p.plan_z.to_string(),
+        bins.join(" "),
+    ]
+}
+
+/// The bins of a `solve_us_bins` field, `(lower edge µs, count)`; `Err` when malformed.
+fn read_bins(text: &str) -> Result<Vec<(u64, u64)>, ()> {
+    text.split_whitespace()
+        .map(|bin| {
+            let (lo, n) = bin.split_once(':').ok_or(())?;
+            Ok((lo.parse().map_err(|_| ())?, n.parse().map_err(|_| ())?))
+        })
+        .collect()
+}
 
 /// The column names of `layout` with `schema`, in order.
 pub fn columns(layout: Layout, schema: &Schema) -> Vec<String> {
@@ -180,9 +231,7 @@ impl Line<'_> {
             Some(message) => message.replace(['\n', '\r'], " "),
         });
         if self.layout == Layout::Journal {
-            let time = |t: fn(&Metrics) -> u64| metrics.map_or(String::new(), |m| t(m).to_string());
-            out.push(time(|m| m.solve_us_p50));
-            out.push(time(|m| m.solve_us_max));
+            out.extend(solve_fields(metrics));
         }
         out
     }
@@ -195,28 +244,27 @@ impl Serialize for Line<'_> {
 }
 
 /// One row of `timing.csv`: the run's keys and its wall-clock solve times (empty when failed).
-#[derive(Debug, Serialize)]
-pub struct TimingLine<'a> {
-    scenario: &'a str,
-    plan: &'a str,
-    run: u64,
-    seed: u64,
-    solve_us_p50: Option<u64>,
-    solve_us_max: Option<u64>,
-}
+#[derive(Debug, Clone, Copy)]
+pub struct TimingLine<'a>(&'a RunRow);
 
 impl<'a> TimingLine<'a> {
     /// The timing row of `row`.
     pub fn of(row: &'a RunRow) -> TimingLine<'a> {
-        let m = row.metrics();
-        TimingLine {
-            scenario: &row.scenario,
-            plan: row.plan.as_str(),
-            run: row.run_index,
-            seed: row.seed,
-            solve_us_p50: m.map(|m| m.solve_us_p50),
-            solve_us_max: m.map(|m| m.solve_us_max),
-        }
+        TimingLine(row)
+    }
+}
+
+impl Serialize for TimingLine<'_> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let r = self.0;
+        let mut fields = vec![
+            r.scenario.clone(),
+            r.plan.to_string(),
+            r.run_index.to_string(),
+            r.seed.to_string(),
+        ];
+        fields.extend(solve_fields(r.metrics()));
+        fields.serialize(serializer)
     }
 }
 
@@ -312,9 +360,20 @@ impl Fields {
                 else {
                     return Err("solve times of a finished run are missing".to_string());
                 };
+                let paths = PathCounts {
+                    certificate: number("certificate")?,
+                    clarabel: number("clarabel")?,
+                    hold: number("hold")?,
+                    plan_z: number("plan_z")?,
+                };
+                let bins =
+                    read_bins(self.get("solve_us_bins")).map_err(|()| bad("solve_us_bins"))?;
+                let replans = ReplanTimes::from_parts(&bins, solve_us_max, paths)
+                    .map_err(|e| format!("solve_us_bins `{}`: {e}", self.get("solve_us_bins")))?;
                 let mut m = Metrics {
                     solve_us_p50,
                     solve_us_max,
+                    replans,
                     suspect_real: suspect_real.ok_or_else(|| bad("suspect_real"))?,
                     ..Metrics::default()
                 };
@@ -343,6 +402,7 @@ impl Fields {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use phantasis_planner::SolvePath;
 
     fn row(outcome: Outcome) -> RunRow {
         RunRow {
@@ -375,6 +435,9 @@ mod tests {
             time_to_cross: None,
             ..Metrics::default()
         };
+        for (us, path) in [(11, SolvePath::Certificate), (13, SolvePath::PlanZ)] {
+            m.replans.add(us, path);
+        }
         m.diagnostics.avoidable = Some(false);
         m.diagnostics.detect_dist = Some(f64::INFINITY);
         m.diagnostics.plan_z_solver = 2;
@@ -503,6 +566,27 @@ mod tests {
                 ",,13",
                 "solve times of a finished run are missing",
             ),
+            (
+                ",10:1 12:1",
+                ",10:1 12:2",
+                "solve_us_bins `10:1 12:2`: 3 replans in the bins, 2 by path",
+            ),
+            (
+                ",10:1 12:1",
+                ",11:1 12:1",
+                "solve_us_bins `11:1 12:1`: 11 µs is not the lower edge of a bin",
+            ),
+            (
+                ",10:1 12:1",
+                ",10:1 12:x",
+                "solve_us_bins `10:1 12:x` is malformed",
+            ),
+            (
+                ",10:1 12:1",
+                ",10:2",
+                "solve_us_bins `10:2`: largest time 13 µs is not in the last bin",
+            ),
+            (",11,13,1,", ",11,13,one,", "certificate `one` is malformed"),
         ] {
             let broken = text.replacen(from, to, 1);
             let mut reader = csv::Reader::from_reader(broken.as_bytes());

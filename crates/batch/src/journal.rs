@@ -6,15 +6,15 @@
 //!
 //! ```text
 //! # phantasis-journal/1 config=<16 hex digits> shard=<K>/<N> version=<code version>
-//! cell,scenario,plan,run,seed,suspect_real,status,random.suspect.s_m,...,collision,...,error,solve_us_p50,solve_us_max
-//! 0,cut_in,A,3,1234...,false,ok,31.7...,false,0.0,inf,...,,812,2051
+//! cell,scenario,plan,run,seed,suspect_real,status,random.suspect.s_m,...,collision,...,error,solve_us_p50,solve_us_max,certificate,clarabel,hold,plan_z,solve_us_bins
+//! 0,cut_in,A,3,1234...,false,ok,31.7...,false,0.0,inf,...,,812,2051,120,2,3,5,640:3 768:41 ... 2048:1
 //! ```
 //!
 //! The first line names the configuration ([`crate::config::RunConfig::hash`]), the shard and
 //! the code version that wrote it; a journal is resumed only by the same three. Then one CSV
 //! row per run, in the order the runs finished, in the journal layout of [`crate::codec`]:
 //! `cell` (the sweep cell's index in grid order, 0 for `mc`), the `runs.csv` columns but
-//! `set` (its draws and metrics), and the two solve times of `timing.csv`. Floats are written with Rust's shortest round-trip
+//! `set` (its draws and metrics), and the solve-time columns of `timing.csv`. Floats are written with Rust's shortest round-trip
 //! formatting, so a row read back holds the same bits, and the final records do not depend on
 //! which rows came from the journal. Error messages are kept verbatim (CSV quoting).
 //!
@@ -332,6 +332,7 @@ mod tests {
     use crate::row::Outcome;
     use phantasis_model::Policy;
     use phantasis_runner::metrics::Metrics;
+    use phantasis_runner::replan_times::{PathCounts, ReplanTimes};
     use phantasis_runner::seeds::run_seed;
 
     fn row(run_index: u64, x: f64) -> RunRow {
@@ -356,11 +357,22 @@ mod tests {
                 plan_z_count: 7,
                 solve_us_p50: 11,
                 solve_us_max: 13,
+                replans: replans(),
                 suspect_real: run_index % 2 == 0,
                 time_to_cross: (run_index % 3 == 0).then_some(x / 7.0),
                 ..Metrics::default()
             }),
         }
+    }
+
+    /// Two replans, of 11 µs and 13 µs (bins 10 µs and 12 µs), one certified, one plan Z.
+    fn replans() -> ReplanTimes {
+        let paths = PathCounts {
+            certificate: 1,
+            plan_z: 1,
+            ..PathCounts::default()
+        };
+        ReplanTimes::from_parts(&[(10, 1), (12, 1)], 13, paths).expect("consistent")
     }
 
     fn header() -> Header {

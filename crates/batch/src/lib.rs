@@ -13,7 +13,7 @@
 //! Determinism: a run's seed is a function of (base seed, scenario name, run index), every
 //! worker has its own planner workspace, and rows are sorted before anything is summed or
 //! written, so the same command gives byte-identical files (all but the wall-clock
-//! `timing.csv`) on any thread count, after a resume, and from the merge of its shards.
+//! `timing.csv` and `replans.csv`) on any thread count, after a resume, and from the merge of its shards.
 //!
 //! # Layers
 //!
@@ -26,7 +26,7 @@
 //! | file helpers | [`files`] |
 //! | row codec, configuration identity, estimates | [`codec`], [`config`], [`estimate`] |
 //! | engine, summaries, tables, journal | [`engine`], [`summary`], [`sweep`], [`tables`], [`journal`] |
-//! | writers | [`records`], [`markdown`], [`plots`], [`worst`], [`sweep_csv`], [`heatmap`], [`manifest`], [`baseline`], [`report`], [`headline`] |
+//! | writers | [`replans`], [`records`], [`markdown`], [`plots`], [`worst`], [`sweep_csv`], [`heatmap`], [`manifest`], [`baseline`], [`report`], [`headline`] |
 //! | the gate's rule, result directories | [`regress`], [`output`] |
 //! | merge, session | [`merge`], [`session`] |
 
@@ -51,6 +51,7 @@ pub mod partition;
 pub mod plots;
 pub mod records;
 pub mod regress;
+pub mod replans;
 pub mod report;
 pub mod row;
 pub mod session;

@@ -9,8 +9,10 @@
 //! sweep's `sweep.csv`, figures and `runs.csv`. The global `k` worst runs of a plan are among the union
 //! of each shard's `k` worst (the ranking is a total order), so the worst-run logs are copied
 //! from the shard that ran them; a log is a function of its run, so the bytes are those of
-//! the unsharded batch. `timing.csv` is the union of the shards' wall-clock solve times: like
-//! every `timing.csv`, it is not reproducible.
+//! the unsharded batch. `timing.csv` is the union of the shards' wall-clock solve times (their
+//! histograms and path counts too), and `replans.csv` is made from that union as the
+//! unsharded batch makes it from its runs: like every `timing.csv`, they are not
+//! reproducible.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};

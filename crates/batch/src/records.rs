@@ -1,14 +1,16 @@
-//! The record files of a Monte Carlo batch: `runs.csv`, `timing.csv` and `summary.json`;
+//! The record files of a Monte Carlo batch: `runs.csv`, `timing.csv`, `replans.csv`
+//! ([`crate::replans`]) and `summary.json`;
 //! with `summary.md` ([`crate::markdown`]) they are what [`crate::output`] writes.
 //!
 //! Every file is written to a temporary name beside it and renamed into place
 //! ([`write_atomic`]): a run killed while writing leaves the previous file or the new one,
 //! never half of one.
 //!
-//! Every file except `timing.csv` is a function of the command's arguments only: the same
-//! arguments give byte-identical files on any number of threads and for any order of the
-//! scenario arguments. `timing.csv` holds the planner's wall-clock solve times and is the
-//! only file that differs between two runs of one command.
+//! Every file except `timing.csv` and `replans.csv` is a function of the command's
+//! arguments only: the same arguments give byte-identical files on any number of threads and
+//! for any order of the scenario arguments. `timing.csv` and `replans.csv` hold the
+//! planner's wall-clock solve times and are the only files that differ between two runs of
+//! one command.
 //!
 //! Numbers in the CSV files are written with Rust's shortest round-trip formatting (`{:?}` of
 //! `f64`, e.g. `0.5`, `12.0`, `2.5e-13`: reading the text back gives the same bits); an
@@ -62,9 +64,27 @@
 //!
 //! # `timing.csv`
 //!
-//! `scenario`, `plan`, `run`, `seed` as in `runs.csv`, then `solve_us_p50` and
-//! `solve_us_max`: the median and largest planner solve time of the run, µs (wall clock;
-//! empty in a failed row). Same row order as `runs.csv`.
+//! `scenario`, `plan`, `run`, `seed` as in `runs.csv`, then (wall clock; empty in a failed
+//! row):
+//!
+//! | column | meaning |
+//! |---|---|
+//! | `solve_us_p50`, `solve_us_max` | the median and largest planner solve time of the run's replans, µs |
+//! | `certificate`, `clarabel`, `hold`, `plan_z` | the run's replans by the stage that decided them: the certified active-set solve, clarabel (fast or default settings), the hold without a solve, plan Z (requested or a fallback); their sum is the run's replans |
+//! | `solve_us_bins` | the histogram of the run's solve times: its filled bins as `LOWER:COUNT` (lower edge µs, replans), in order of time, separated by spaces; bins of 0, 1, 2 and 3 µs, then four per octave (4, 5, 6, 7, 8, 10, 12, 14, 16, 20 ... µs) up to 2²⁴ µs, and one bin above |
+//!
+//! Same row order as `runs.csv`.
+//!
+//! # `replans.csv`
+//!
+//! The closed loop's replan times over the whole batch, from the histograms of
+//! `timing.csv`: one row per scenario and plan (row order of `runs.csv`), then one per plan
+//! over every scenario (`scenario` is `*`). Columns `scenario`, `plan`, `replans` (of the
+//! finished runs), `p50_us`, `p99_us`, `max_us`, `certificate`, `clarabel`, `hold`,
+//! `plan_z` (the replans per deciding stage, as in `timing.csv`). `max_us` is the exact
+//! largest solve time; a quantile is the upper edge of the histogram bin that holds the
+//! solve time of nearest rank `⌈q·n⌉` (the bin's largest µs, at most `max_us`), so it is
+//! at most 25 % above the true quantile and never below it. Empty without replans.
 //!
 //! # `summary.json`
 //!
@@ -127,10 +147,16 @@ use crate::codec::{columns, csv_bytes, Layout, Line, Schema, TimingLine, TIMING_
 use crate::error::BatchError;
 use crate::files::write_atomic;
 use crate::metric::{Access, Metric};
+use crate::replans::write_replans;
 use crate::row::Batch;
 use crate::summary::Summary;
 
-/// Writes `runs.csv`, `timing.csv` and `summary.json` into `out`; returns the files written.
+/// The record files that hold wall-clock solve times, the only ones that differ between two
+/// runs of one command.
+pub const WALL_CLOCK_FILES: [&str; 2] = ["timing.csv", crate::replans::REPLANS_FILE];
+
+/// Writes `runs.csv`, `timing.csv`, `replans.csv` and `summary.json` into `out`; returns the
+/// files written.
 pub fn write_records(
     batch: &Batch,
     summary: &Summary,
@@ -164,12 +190,13 @@ pub fn write_records(
     let timing = out.join("timing.csv");
     let times = batch.rows.iter().map(TimingLine::of);
     write_atomic(&timing, &csv_bytes(&timing, &TIMING_COLUMNS, times)?)?;
+    let replans = write_replans(batch, out)?;
     let json_path = out.join("summary.json");
     let mut json = serde_json::to_string_pretty(summary)
         .map_err(|e| BatchError::io(&json_path, std::io::Error::other(e)))?;
     json.push('\n');
     write_atomic(&json_path, json.as_bytes())?;
-    Ok(vec![runs, timing, json_path])
+    Ok(vec![runs, timing, replans, json_path])
 }
 
 /// One run's metrics as `phantasis run` prints them: every metric of the table by name, in

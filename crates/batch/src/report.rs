@@ -176,7 +176,7 @@ pub fn mc_page(batch: &Batch, summary: &Summary, figures: &[(String, String)]) -
     html.push_str(
         "<p>Files: <a href=\"summary.md\">summary.md</a>, <a href=\"summary.json\">\
          summary.json</a>, <a href=\"runs.csv\">runs.csv</a>, <a href=\"timing.csv\">\
-         timing.csv</a>.</p>\n<nav>",
+         timing.csv</a>, <a href=\"replans.csv\">replans.csv</a>.</p>\n<nav>",
     );
     for s in &summary.scenarios {
         html.push_str(&format!(

@@ -357,8 +357,8 @@ pub fn preamble(summary: &Summary) -> Vec<String> {
     lines.push(
         "`phantasis run FILE --plan P --seed SEED` with the row's `set` flags reproduces any \
          row of `runs.csv`; \
-         `timing.csv` (wall-clock solve times) is the only file that differs between two \
-         runs of this command."
+         `timing.csv` and `replans.csv` (wall-clock solve times) are the only files that \
+         differ between two runs of this command."
             .to_string(),
     );
     lines

@@ -12,9 +12,11 @@ use common::{files, scenarios, settings};
 
 use phantasis_batch::engine::simulate;
 use phantasis_batch::output::write_results;
+use phantasis_batch::records::WALL_CLOCK_FILES;
 use phantasis_batch::row::{Batch, ScenarioSet};
 use phantasis_model::Policy;
 use phantasis_planner::Workspace;
+use phantasis_runner::replan_times::ReplanTimes;
 use phantasis_runner::seeds::run_seed;
 use phantasis_runner::{draw_instance, episode, metrics, Driver};
 
@@ -47,7 +49,9 @@ fn outputs_do_not_depend_on_threads_or_scenario_order() {
     let mut outputs: Vec<BTreeMap<PathBuf, Vec<u8>>> =
         dirs.iter().map(|d| files(d.path())).collect();
     for o in &mut outputs {
-        assert!(o.remove(Path::new("timing.csv")).is_some());
+        for wall_clock in WALL_CLOCK_FILES {
+            assert!(o.remove(Path::new(wall_clock)).is_some());
+        }
     }
     let reference = &outputs[0];
     // runs.csv, summary.json, summary.md, index.html, two plots, and 1 log per plan per
@@ -103,6 +107,7 @@ fn rows_carry_derived_seeds_and_reproduce_single_runs() {
         let deterministic = |m: &metrics::Metrics| metrics::Metrics {
             solve_us_p50: 0,
             solve_us_max: 0,
+            replans: ReplanTimes::default(),
             ..m.clone()
         };
         assert_eq!(

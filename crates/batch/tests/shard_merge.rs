@@ -17,11 +17,13 @@ use phantasis_batch::manifest::Manifest;
 use phantasis_batch::merge::{merge, Merged};
 use phantasis_batch::output::{write_results, write_sweep, write_sweep_runs};
 use phantasis_batch::partition::Shard;
+use phantasis_batch::records::WALL_CLOCK_FILES;
 use phantasis_batch::row::{Outcome, RunRow, ScenarioSet};
 use phantasis_batch::settings::Settings;
 use phantasis_batch::sweep::{assemble, Swept};
 use phantasis_batch::work::Work;
 use phantasis_model::Policy;
+use phantasis_runner::replan_times::ReplanTimes;
 
 const VERSION: &str = "test 1 (abc)";
 
@@ -79,6 +81,7 @@ fn three_mc_shards_merge_into_the_unsharded_files() {
                 if let Outcome::Ok(m) = &mut r.outcome {
                     m.solve_us_p50 = 0;
                     m.solve_us_max = 0;
+                    m.replans = ReplanTimes::default();
                 }
                 r
             })
@@ -86,7 +89,7 @@ fn three_mc_shards_merge_into_the_unsharded_files() {
     };
     assert_eq!(deterministic(&b.rows), deterministic(&batch.rows));
     // Everything but the wall-clock timing.csv, byte for byte; 6 logs among them.
-    assert_same_files(&whole, &merged, &["timing.csv"]);
+    assert_same_files(&whole, &merged, &WALL_CLOCK_FILES);
     let logs = std::fs::read_dir(merged.join("logs"))
         .expect("logs")
         .count();
@@ -150,6 +153,33 @@ fn sweep_shards_merge_into_the_unsharded_sweep() {
         7,
         "sweep.csv, four figures (tp varies alone: a line plot), runs.csv, index.html"
     );
+}
+
+#[test]
+fn merged_shards_keep_every_run_s_replan_times() {
+    // The stand-in's replan times are a closed form of the run, so the merge must give the
+    // unsharded batch's timing.csv and replans.csv byte for byte, histograms included.
+    let root = tempfile::tempdir().expect("tmp");
+    let dirs = stand_in_shards(root.path());
+    let set = scenarios(&["free_road"]);
+    let whole = root.path().join("whole");
+    let batch = common::mc(&set, &settings(10, 0), stand_in_run);
+    write_results(&batch, &set, &whole, VERSION).expect("written");
+    let merged = root.path().join("merged");
+    merge(&dirs, &merged, VERSION).expect("merges");
+    assert_same_files(&whole, &merged, &[]);
+    let timing = std::fs::read_to_string(merged.join("timing.csv")).expect("timing");
+    assert_eq!(timing.lines().count(), 1 + 3 * 10);
+    // Each row's histogram holds the run's replans (3 to 7).
+    let replans = std::fs::read_to_string(merged.join("replans.csv")).expect("replans");
+    let total: u64 = (0..10).map(|run| 3 + run % 5).sum();
+    for plan in ["A", "B", "C"] {
+        let row = format!("*,{plan},{total},");
+        assert!(
+            replans.lines().any(|l| l.starts_with(&row)),
+            "{row} in {replans}"
+        );
+    }
 }
 
 /// Writes three stand-in shards of 1 scenario × 3 plans × 10 runs; returns their dirs.

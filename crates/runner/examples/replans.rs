@@ -1,8 +1,9 @@
 //! The closed loop's replans, counted: runs `RUNS` episodes of every scenario file given and
 //! plan (A, B, C, seeds as `phantasis mc --seed 0` draws them) and prints, per plan, how many
 //! replans each stage of the planner decided, why the active-set solve found no certificate
-//! where it did not, the replan times (µs, wall clock: p50, p99, max) and the slowest
-//! replans with their statistics.
+//! where it did not, the replan times (µs, wall clock: p50, p99, max, read from the
+//! histogram of [`ReplanTimes`] as `replans.csv` of `phantasis mc` reads them) and the
+//! slowest replans with their statistics.
 //!
 //! `cargo run --release -p phantasis-runner --example replans -- RUNS [cold] FILE...`; with
 //! `cold` every active-set solve starts from the empty working set
@@ -12,6 +13,7 @@ use std::collections::BTreeMap;
 
 use phantasis_model::Policy;
 use phantasis_planner::{SolverOptions, Workspace};
+use phantasis_runner::replan_times::ReplanTimes;
 use phantasis_runner::seeds::run_seed;
 use phantasis_runner::{draw_instance, episode, Driver};
 use phantasis_scenario::Scenario;
@@ -29,9 +31,8 @@ fn main() {
         ..SolverOptions::default()
     });
     for policy in [Policy::A, Policy::B, Policy::C] {
-        let mut paths: BTreeMap<String, usize> = BTreeMap::new();
         let mut reasons: BTreeMap<String, usize> = BTreeMap::new();
-        let mut times = Vec::new();
+        let mut times = ReplanTimes::default();
         let mut slowest = Vec::new();
         for file in &files {
             let scenario = match Scenario::load(std::path::Path::new(file)) {
@@ -47,27 +48,25 @@ fn main() {
                 let Ok(ep) = episode(&instance, Driver::Planner(policy), seed, &mut ws) else {
                     continue;
                 };
+                times.merge(&ReplanTimes::of(&ep.plans));
                 for p in &ep.plans {
-                    *paths.entry(format!("{:?}", p.solve.path)).or_default() += 1;
                     if let Some(r) = p.solve.uncertified {
                         let what = format!("{r:?} -> {:?}", p.solve.path);
                         *reasons.entry(what).or_default() += 1;
                     }
-                    times.push(p.result.solve_time_us);
                     slowest.push((p.result.solve_time_us, scenario.name().to_string(), p.solve));
                 }
             }
         }
-        times.sort_unstable();
-        let q = |f: f64| times[((times.len() - 1) as f64 * f).round() as usize];
+        let q = |f: f64| times.quantile_us(f).unwrap_or(0);
         println!(
             "plan {policy}: {} replans, p50 {} us, p99 {} us, max {} us",
-            times.len(),
+            times.replans(),
             q(0.5),
             q(0.99),
-            times.last().copied().unwrap_or(0)
+            times.max_us()
         );
-        println!("  decided by: {paths:?}");
+        println!("  decided by: {:?}", times.paths());
         println!("  no certificate: {reasons:?}");
         slowest.sort_by_key(|s| std::cmp::Reverse(s.0));
         for (us, name, s) in slowest.iter().take(8) {

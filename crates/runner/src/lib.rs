@@ -4,7 +4,8 @@
 //!
 //! Key design decision: the episode is one short, visible loop ([`episode::episode`]) that
 //! folds pure steps (`sim::step`, `planner::plan`, the tracker's update) over integer time and
-//! yields records ([`frame`]); metrics ([`metrics`]) and logs are functions of those records
+//! yields records ([`frame`]); metrics ([`metrics`]), the replans' wall-clock solve times
+//! ([`replan_times`]) and logs are functions of those records
 //! and never feed back into the loop. Randomness is explicit ([`seeds`]): a run's seed comes
 //! from (base seed, scenario name, run index), and the world's and the sensor's draws come
 //! from separate streams, so plans are compared on common random numbers, and a run is a
@@ -26,6 +27,7 @@ pub mod log_scene;
 pub mod logging;
 pub mod meaning;
 pub mod metrics;
+pub mod replan_times;
 pub mod replay;
 pub mod seeds;
 

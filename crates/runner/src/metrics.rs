@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::diagnostics::{self, Diagnostics};
 use crate::frame::{Episode, Frame};
+use crate::replan_times::ReplanTimes;
 
 /// nuPlan's comfort bounds, as world.md quotes them.
 pub mod comfort {
@@ -51,6 +52,11 @@ pub struct Metrics {
     pub solve_us_p50: u64,
     /// Largest planner solve time, µs (wall clock: not deterministic).
     pub solve_us_max: u64,
+    /// The run's replans: solve-time histogram (its largest time is `solve_us_max`) and
+    /// counts per deciding stage (wall clock: not deterministic; not serialized with the
+    /// metrics, the batch records write it to `timing.csv`).
+    #[serde(skip)]
+    pub replans: ReplanTimes,
     /// Ground truth of the run's suspect object.
     pub suspect_real: bool,
     /// Time at which the ego's rear passed the far edge of the last conflict zone, s
@@ -90,6 +96,7 @@ pub fn compute(instance: &Instance, episode: &Episode) -> Metrics {
             .count() as u32,
         solve_us_p50: p50,
         solve_us_max: max,
+        replans: ReplanTimes::of(&episode.plans),
         suspect_real: episode.suspect_real,
         time_to_cross: episode
             .crossing_end_s

@@ -18,9 +18,10 @@ use phantasis_batch::settings::{Plans, Settings, SettingsBuilder};
 use phantasis_batch::sink::Sink;
 use phantasis_batch::work::Work;
 use phantasis_model::Policy;
-use phantasis_planner::Workspace;
+use phantasis_planner::{SolvePath, Workspace};
 use phantasis_runner::diagnostics::Diagnostics;
 use phantasis_runner::metrics::Metrics;
+use phantasis_runner::replan_times::ReplanTimes;
 use phantasis_runner::RunError;
 use phantasis_scenario::Scenario;
 
@@ -123,6 +124,24 @@ impl Sink for StopAfter<'_> {
     }
 }
 
+/// Replans of a stand-in run as a closed form of (plan index `p`, run index): 3 to 7
+/// replans, solve times spread over 1 µs to about 16 ms, every deciding stage.
+pub fn stand_in_replans(p: u64, run_index: u64) -> Vec<(u64, SolvePath)> {
+    let stages = [
+        SolvePath::Certificate,
+        SolvePath::ClarabelFast,
+        SolvePath::ClarabelDefault,
+        SolvePath::Hold,
+        SolvePath::PlanZ,
+    ];
+    (0..3 + run_index % 5)
+        .map(|i| {
+            let us = 1 + (run_index * 7919 + i * 104_729 + p * 1_299_709) % 16_000;
+            (us, stages[((run_index + i + p) % 5) as usize])
+        })
+        .collect()
+}
+
 /// Metrics as a closed form of (plan, run index).
 pub fn stand_in(plan: Policy, run_index: u64) -> Metrics {
     let p = match plan {
@@ -131,6 +150,10 @@ pub fn stand_in(plan: Policy, run_index: u64) -> Metrics {
         _ => 2.0,
     };
     let decel = p + run_index as f64 / 4.0;
+    let mut replans = ReplanTimes::default();
+    for (us, path) in stand_in_replans(p as u64, run_index) {
+        replans.add(us, path);
+    }
     Metrics {
         collision: plan == Policy::A && run_index % 4 == 1,
         impact_speed: 0.0,
@@ -148,7 +171,8 @@ pub fn stand_in(plan: Policy, run_index: u64) -> Metrics {
         time_lost: 0.1 * p,
         plan_z_count: 0,
         solve_us_p50: 1,
-        solve_us_max: 2,
+        solve_us_max: replans.max_us(),
+        replans,
         suspect_real: run_index >= RUNS / 2,
         time_to_cross: None,
         diagnostics: Diagnostics {

@@ -174,7 +174,8 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         .map_or(String::new(), |s| format!(" (shard {s}; shard.json)"));
     println!("{size}{shard_note}");
     println!(
-        "in {}: index.html, summary.md, summary.json, runs.csv, timing.csv, plots/, logs/",
+        "in {}: index.html, summary.md, summary.json, runs.csv, timing.csv, replans.csv, \
+         plots/, logs/",
         out.display()
     );
     for line in mc_lines(&summarize(&batch).reported(load::CODE_VERSION)) {

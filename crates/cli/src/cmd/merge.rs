@@ -1,6 +1,7 @@
 //! `phantasis merge DIR... --out DIR`: combines the shard directories of `mc --shard K/N` or
 //! `sweep --shard K/N` into the results the unsharded command writes, byte for byte (all but
-//! the wall-clock `timing.csv`, which is the union of the shards' solve times).
+//! the wall-clock `timing.csv`, which is the union of the shards' solve times, and
+//! `replans.csv`, made from that union).
 //!
 //! Every directory is read and checked before anything is written
 //! (`phantasis_batch::merge`): shards of another configuration or code version, a

@@ -9,6 +9,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+use phantasis_batch::records::WALL_CLOCK_FILES;
+
 /// The binary run with `args`, no input, its output captured.
 pub fn phantasis<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_phantasis"))
@@ -43,7 +45,8 @@ pub fn path(p: &Path) -> &str {
     p.to_str().expect("utf-8 path")
 }
 
-/// Every file under `dir` but `timing.csv` (wall clock), relative path to bytes.
+/// Every file under `dir` but the wall-clock ones (`timing.csv`, `replans.csv`), relative
+/// path to bytes.
 pub fn files(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
     let mut out = BTreeMap::new();
     let mut stack = vec![dir.to_path_buf()];
@@ -52,7 +55,11 @@ pub fn files(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
             let p = entry.expect("entry").path();
             if p.is_dir() {
                 stack.push(p);
-            } else if p.file_name().is_some_and(|n| n != "timing.csv") {
+            } else if p
+                .file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| !WALL_CLOCK_FILES.contains(&n))
+            {
                 let rel = p.strip_prefix(dir).expect("inside").to_path_buf();
                 out.insert(rel, std::fs::read(&p).expect("readable"));
             }
@@ -61,7 +68,8 @@ pub fn files(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
     out
 }
 
-/// Asserts that `a` and `b` hold the same files with the same bytes (but `timing.csv`).
+/// Asserts that `a` and `b` hold the same files with the same bytes (but the wall-clock
+/// ones).
 pub fn assert_same(a: &Path, b: &Path) {
     let (fa, fb) = (files(a), files(b));
     assert_eq!(fa.keys().collect::<Vec<_>>(), fb.keys().collect::<Vec<_>>());
