@@ -365,3 +365,30 @@ fn more_worker_threads_than_the_limit_are_refused() {
     assert_refused(&o, "--threads: 100000 threads: above the limit of 256");
     assert!(!out.exists());
 }
+
+/// A reader that stops early (`phantasis run ... | head -1`) is not a fault: the closed pipe
+/// ends the output quietly and the command exits with its own status, for every command that
+/// prints to standard output.
+#[test]
+fn a_closed_standard_output_ends_the_output_without_a_panic() {
+    let file = scenario("phantom_ahead");
+    let commands: [&[&str]; 3] = [
+        &["run", &file, "--plan", "C", "--seed", "5"],
+        &["sim", &file, "--seed", "5"],
+        &["validate", &file, &file, &file],
+    ];
+    for args in commands {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_phantasis"))
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("spawns");
+        // The reading end closes before the command has written anything.
+        drop(child.stdout.take());
+        let o = child.wait_with_output().expect("exits");
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}

@@ -24,6 +24,7 @@
 //! indices `r` with `r mod N = K − 1` and adds `shard.json` (`phantasis_batch::manifest`);
 //! `phantasis merge` combines the shards.
 
+use super::out::outln;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -172,14 +173,14 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let shard_note = resolved
         .shard
         .map_or(String::new(), |s| format!(" (shard {s}; shard.json)"));
-    println!("{size}{shard_note}");
-    println!(
+    outln!("{size}{shard_note}")?;
+    outln!(
         "in {}: index.html, summary.md, summary.json, runs.csv, timing.csv, replans.csv, \
          plots/, logs/",
         out.display()
-    );
+    )?;
     for line in mc_lines(&summarize(&batch).reported(load::CODE_VERSION)) {
-        println!("{line}");
+        outln!("{line}")?;
     }
     let failed = load::report_failures(batch.failed().map(|row| FailureLine { cell: None, row }));
     if batch.interrupted {

@@ -10,6 +10,7 @@
 //! directories. Exit status: 0; 1 when the merged results hold failed runs (they are
 //! written, and the failed seeds named).
 
+use super::out::outln;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -32,12 +33,12 @@ pub struct Args {
 /// Runs the command.
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let (merged, written) = merge(&args.dirs, &args.out, load::CODE_VERSION)?;
-    println!(
+    outln!(
         "{} shards merged into {}: {} files",
         args.dirs.len(),
         args.out.display(),
         written.len()
-    );
+    )?;
     let failed = match &merged {
         Merged::Mc(batch) => {
             load::report_failures(batch.failed().map(|row| FailureLine { cell: None, row }))

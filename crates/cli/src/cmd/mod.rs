@@ -1,6 +1,7 @@
 //! One module per subcommand: an `Args` struct for clap and a `run` returning the exit code.
 
 mod load;
+mod out;
 
 /// The code version of this build: the package version and `git describe` of its checkout
 /// (`build.rs`), as shards, summaries and logs record it.

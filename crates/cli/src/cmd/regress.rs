@@ -10,6 +10,7 @@
 //! FILE atomically; exits 1 when an invariant is violated or a run failed (FILE is written
 //! all the same). Input faults exit 2.
 
+use super::out::outln;
 use std::path::{Component, Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::AtomicBool;
@@ -212,13 +213,13 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             scenarios: measured,
         };
         baseline::write_baseline(&args.baseline, &update)?;
-        println!(
+        outln!(
             "{}: {} scenarios × {} plans × {} runs recorded",
             args.baseline.display(),
             update.config.scenarios.len(),
             update.config.plans.len(),
             update.config.runs
-        );
+        )?;
     } else if let Some(old) = &existing {
         let same = old.platform == platform;
         let changes = regress::compare(&old.scenarios, &measured, same);
@@ -228,7 +229,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             .flat_map(|s| &s.groups)
             .map(|g| g.rates.len() + g.means.len() + 2)
             .sum();
-        println!(
+        outln!(
             "platform: {} {} ({}: {})",
             platform.target,
             platform.fp_hash,
@@ -245,16 +246,22 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                     old.platform.target, old.platform.fp_hash
                 )
             }
-        );
+        )?;
         if changes.is_empty() {
-            println!("no number changed ({compared} compared)");
+            outln!("no number changed ({compared} compared)")?;
         } else {
-            println!(
+            outln!(
                 "{:<22} {:<4} {:<8} {:<14} {:<30} {:<30} {:>8}  verdict",
-                "scenario", "plan", "suspect", "metric", "baseline", "new", "z"
-            );
+                "scenario",
+                "plan",
+                "suspect",
+                "metric",
+                "baseline",
+                "new",
+                "z"
+            )?;
             for c in &changes {
-                println!(
+                outln!(
                     "{:<22} {:<4} {:<8} {:<14} {:<30} {:<30} {:>8}  {}",
                     c.scenario,
                     c.plan.to_string(),
@@ -264,7 +271,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                     c.new,
                     c.z.map_or("-".to_string(), |z| format!("{z:.2}")),
                     c.verdict
-                );
+                )?;
             }
         }
         let regressions: Vec<_> = changes
@@ -286,7 +293,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             );
             code = ExitCode::from(1);
         } else if !changes.is_empty() {
-            println!("no regression; `--update` records the new numbers");
+            outln!("no regression; `--update` records the new numbers")?;
         }
     }
     for v in &violations {
@@ -297,7 +304,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         code = ExitCode::from(1);
     }
     if violations.is_empty() {
-        println!("invariants hold: C collides no more than B (McNemar, 1 %), C brakes harshly less than B on phantom runs");
+        outln!("invariants hold: C collides no more than B (McNemar, 1 %), C brakes harshly less than B on phantom runs")?;
     }
     if super::load::report_failures(batch.failed().map(|row| FailureLine { cell: None, row })) {
         code = ExitCode::from(1);

@@ -5,6 +5,7 @@
 //! writes its MCAP log and path-time figure when asked. The `seed` and `set` columns of a
 //! batch's `runs.csv` reproduce its row.
 
+use super::out::outln;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -82,7 +83,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         figure::path_time_svg(run, &record, path)?;
     }
     if args.json {
-        println!("{}", records::metrics_json(&m));
+        outln!("{}", records::metrics_json(&m))?;
     } else {
         for (name, value) in records::metric_values(&m) {
             let text = match value {
@@ -90,7 +91,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                 serde_json::Value::String(s) => s,
                 other => other.to_string(),
             };
-            println!("{name:<18} {text}");
+            outln!("{name:<18} {text}")?;
         }
     }
     Ok(ExitCode::SUCCESS)

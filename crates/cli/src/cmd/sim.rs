@@ -1,6 +1,7 @@
 //! `phantasis sim FILE [--seed N]`: the ego drives its path at its desired speed with no
 //! planner; prints where it ended, its speed, and whether and when it hit a real object.
 
+use super::out::outln;
 use std::process::ExitCode;
 
 use phantasis_runner::model::time::micros_to_secs;
@@ -15,7 +16,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         .frames
         .last()
         .ok_or_else(|| anyhow::anyhow!("the episode recorded no frame"))?;
-    println!(
+    outln!(
         "scenario   {} (seed {}, suspect {})",
         instance.name,
         args.seed,
@@ -24,23 +25,23 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         } else {
             "phantom"
         }
-    );
-    println!(
+    )?;
+    outln!(
         "ended at   t = {:.2} s, s = {:.2} m, x = {:.2} m, y = {:.2} m",
         micros_to_secs(last.t_us),
         last.ego_front_s,
         last.ego.x,
         last.ego.y
-    );
-    println!("speed      {:.2} m/s", last.ego.v);
+    )?;
+    outln!("speed      {:.2} m/s", last.ego.v)?;
     match &record.collision {
-        Some(c) => println!(
+        Some(c) => outln!(
             "collision  yes: object {} at t = {:.2} s, relative speed {:.2} m/s",
             c.object_id,
             micros_to_secs(c.t_us),
             c.relative_speed_mps
-        ),
-        None => println!("collision  no"),
+        )?,
+        None => outln!("collision  no")?,
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -24,6 +24,7 @@
 //! `shard.json` instead of the aggregates; `phantasis merge` writes the sweep's files from
 //! all shards.
 
+use super::out::outln;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -204,7 +205,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         planned,
         planned,
     );
-    println!(
+    outln!(
         "{size}, of {}{shard_note}: {}",
         sweep.scenario.name,
         written
@@ -212,10 +213,10 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             .map(|p| p.display().to_string())
             .collect::<Vec<_>>()
             .join(", ")
-    );
+    )?;
     if !sharded {
         for line in sweep_lines(&sweep) {
-            println!("{line}");
+            outln!("{line}")?;
         }
     }
     if load::report_failures(sweep.failure_lines()) {

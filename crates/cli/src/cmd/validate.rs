@@ -4,6 +4,7 @@
 //! the others (`scenarios/x.toml:14:1: sensor.tp = 1.3 is outside [0, 1]`); exits 0 when
 //! every file is valid, 2 otherwise.
 
+use super::out::outln;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -21,7 +22,7 @@ pub struct Args {
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let validation = validate_files(&args.files);
     for line in &validation.ok {
-        println!("{line}");
+        outln!("{line}")?;
     }
     for problem in &validation.problems {
         eprintln!("{problem}");
