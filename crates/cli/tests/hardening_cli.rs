@@ -372,10 +372,19 @@ fn more_worker_threads_than_the_limit_are_refused() {
 #[test]
 fn a_closed_standard_output_ends_the_output_without_a_panic() {
     let file = scenario("phantom_ahead");
-    let commands: [&[&str]; 3] = [
+    let dir = tempfile::tempdir().expect("tmp");
+    let request = dir.path().join("request.json");
+    std::fs::write(
+        &request,
+        r#"{"detector":{"tp":0.9,"fp":0.1},"policy":"A","pinned":[0,1.39,2.78]}"#,
+    )
+    .expect("written");
+    let commands: [&[&str]; 5] = [
         &["run", &file, "--plan", "C", "--seed", "5"],
         &["sim", &file, "--seed", "5"],
+        &["sense", &file, "--seed", "5"],
         &["validate", &file, &file, &file],
+        &["plan", "--input", path(&request)],
     ];
     for args in commands {
         let mut child = Command::new(env!("CARGO_BIN_EXE_phantasis"))

@@ -24,7 +24,6 @@
 //! indices `r` with `r mod N = K − 1` and adds `shard.json` (`phantasis_batch::manifest`);
 //! `phantasis merge` combines the shards.
 
-use super::out::outln;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -38,6 +37,7 @@ use phantasis_batch::summary::summarize;
 use phantasis_batch::work::Work;
 
 use super::load;
+use super::out::outln;
 use super::progress::{Mode, Progress};
 
 /// Where the scenario files are looked for when none is given.

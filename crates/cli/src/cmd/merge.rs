@@ -10,7 +10,6 @@
 //! directories. Exit status: 0; 1 when the merged results hold failed runs (they are
 //! written, and the failed seeds named).
 
-use super::out::outln;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -18,6 +17,7 @@ use phantasis_batch::merge::{merge, Merged};
 use phantasis_batch::row::FailureLine;
 
 use super::load;
+use super::out::outln;
 
 /// Flags of `phantasis merge`, as parsed (no I/O).
 #[derive(Debug, clap::Args)]

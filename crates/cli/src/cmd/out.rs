@@ -6,12 +6,17 @@
 use std::fmt::Arguments;
 use std::io::{ErrorKind, Write};
 
-/// Writes `text` and a newline to standard output; a closed pipe is not an error.
-pub fn line(text: Arguments<'_>) -> std::io::Result<()> {
-    match writeln!(std::io::stdout().lock(), "{text}") {
+/// Writes `text` to standard output; a closed pipe is not an error.
+pub fn text(text: &str) -> std::io::Result<()> {
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
         Err(e) if e.kind() == ErrorKind::BrokenPipe => Ok(()),
         written => written,
     }
+}
+
+/// Writes `text` and a newline to standard output, as [`text`] does.
+pub fn line(text: Arguments<'_>) -> std::io::Result<()> {
+    self::text(&format!("{text}\n"))
 }
 
 /// `println!` for the commands: [`line`] with the format arguments, returning its result.

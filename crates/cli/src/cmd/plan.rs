@@ -6,13 +6,15 @@
 //! planner rejects (`file: objects[0].std[3] = -1 is negative`) is an error: nothing is
 //! printed on stdout and the command exits 2.
 
-use std::io::{Read, Write};
+use std::io::Read;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{anyhow, Context};
 use phantasis_runner::model::PlanRequest;
 use phantasis_runner::planner::{parse_request, plan, Workspace};
+
+use super::out::outln;
 
 /// Flags of `phantasis plan`.
 #[derive(Debug, clap::Args)]
@@ -50,12 +52,6 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         serde_json::to_string(&result)
     }
     .with_context(|| format!("{name}: cannot write the result"))?;
-    // A reader that stops early (`| head`) is not an error of the request.
-    match writeln!(std::io::stdout().lock(), "{json}") {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-            return Err(anyhow!("<stdout>: cannot write the result: {e}"))
-        }
-        _ => {}
-    }
+    outln!("{json}").map_err(|e| anyhow!("<stdout>: cannot write the result: {e}"))?;
     Ok(ExitCode::SUCCESS)
 }

@@ -10,7 +10,6 @@
 //! FILE atomically; exits 1 when an invariant is violated or a run failed (FILE is written
 //! all the same). Input faults exit 2.
 
-use super::out::outln;
 use std::path::{Component, Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::AtomicBool;
@@ -23,6 +22,8 @@ use phantasis_batch::row::FailureLine;
 use phantasis_batch::settings::{Plans, SettingsBuilder};
 use phantasis_batch::work::Work;
 use phantasis_batch::BatchError;
+
+use super::out::outln;
 
 /// Flags of `phantasis regress`, as parsed (no I/O).
 #[derive(Debug, clap::Args)]

@@ -5,7 +5,6 @@
 //! writes its MCAP log and path-time figure when asked. The `seed` and `set` columns of a
 //! batch's `runs.csv` reproduce its row.
 
-use super::out::outln;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -13,6 +12,8 @@ use phantasis_batch::records;
 use phantasis_runner::model::Policy;
 use phantasis_runner::planner::Workspace;
 use phantasis_runner::{drive, figure, logging, metrics, Driver};
+
+use super::out::outln;
 
 /// Arguments of `phantasis run`.
 #[derive(Debug, clap::Args)]

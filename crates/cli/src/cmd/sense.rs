@@ -2,7 +2,7 @@
 //! prints, per sensor cycle, each track's id, position, existence and (for teaching and
 //! debugging) the hidden origin of the detection that last updated it.
 
-use std::io::Write;
+use std::fmt::Write;
 use std::process::ExitCode;
 
 use phantasis_runner::model::time::micros_to_secs;
@@ -22,7 +22,8 @@ fn origin(o: Origin) -> String {
 /// Runs the command.
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let (instance, record) = super::load::free_drive(args)?;
-    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    // The whole listing first, then one write (a reader that stops early is not a fault).
+    let mut out = String::new();
     writeln!(
         out,
         "# scenario {} seed {} suspect {}",
@@ -50,6 +51,6 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             )?;
         }
     }
-    out.flush()?;
+    super::out::text(&out)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -1,10 +1,11 @@
 //! `phantasis sim FILE [--seed N]`: the ego drives its path at its desired speed with no
 //! planner; prints where it ended, its speed, and whether and when it hit a real object.
 
-use super::out::outln;
 use std::process::ExitCode;
 
 use phantasis_runner::model::time::micros_to_secs;
+
+use super::out::outln;
 
 /// Arguments of `phantasis sim`: the scenario file and the run's seed.
 pub type Args = super::load::DriveArgs;

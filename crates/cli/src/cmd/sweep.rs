@@ -24,7 +24,6 @@
 //! `shard.json` instead of the aggregates; `phantasis merge` writes the sweep's files from
 //! all shards.
 
-use super::out::outln;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -39,6 +38,7 @@ use phantasis_batch::work::Work;
 use phantasis_batch::BatchError;
 
 use super::load;
+use super::out::outln;
 use super::progress::{Mode, Progress};
 
 /// Flags of `phantasis sweep`, as parsed (no I/O).

@@ -4,11 +4,12 @@
 //! the others (`scenarios/x.toml:14:1: sensor.tp = 1.3 is outside [0, 1]`); exits 0 when
 //! every file is valid, 2 otherwise.
 
-use super::out::outln;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use phantasis_runner::scenario::validate_files;
+
+use super::out::outln;
 
 /// Flags of `phantasis validate`.
 #[derive(Debug, clap::Args)]
