@@ -206,6 +206,16 @@ pub fn validate_controller_params(p: &ControllerParams) -> Result<(), SimError> 
     Ok(())
 }
 
+/// The longitudinal tracking of a reference at one time.
+struct Tracking {
+    /// The reference now.
+    now: ReferenceSample,
+    /// The feed-forward term: the reference's acceleration a preview ahead, m/s².
+    feed_forward_mps2: f64,
+    /// Feed-forward plus feedback, m/s².
+    accel_mps2: f64,
+}
+
 /// The controller: gains plus the vehicle it drives (wheelbase, actuator lag). Holds no
 /// state; every command is a function of its arguments.
 #[derive(Debug, Clone, PartialEq)]
@@ -242,15 +252,8 @@ impl Controller {
         reference: &R,
         t_s: f64,
     ) -> Result<Control, SimError> {
-        let accel_cmd_mps2 = finite(
-            "control.accel_cmd_mps2",
-            self.accel_command(state, path, reference, t_s),
-        )?;
-        let steer_cmd_rad = finite("control.steer_cmd_rad", self.steer_command(state, path))?;
-        Ok(Control {
-            accel_cmd_mps2,
-            steer_cmd_rad,
-        })
+        let tracking = self.tracking(state, path, reference, t_s);
+        self.control(state, path, tracking.accel_mps2)
     }
 
     /// The commands for following `reference` as a full brake at `decel_mps2` (module
@@ -266,33 +269,51 @@ impl Controller {
         decel_mps2: f64,
     ) -> Result<Control, SimError> {
         positive("control.brake_decel_mps2", decel_mps2)?;
-        let mut control = self.command(state, path, reference, t_s)?;
-        let now = reference.sample(t_s);
-        let feed_forward = reference
-            .sample(t_s + PREVIEW_LAG_FRACTION * self.vehicle.accel_lag_s)
-            .a_mps2;
-        control.accel_cmd_mps2 = if now.v_mps <= 0.0 && state.v > 0.0 {
+        let tracking = self.tracking(state, path, reference, t_s);
+        let mut control = self.control(state, path, tracking.accel_mps2)?;
+        control.accel_cmd_mps2 = if tracking.now.v_mps <= 0.0 && state.v > 0.0 {
             -decel_mps2
         } else {
-            control.accel_cmd_mps2.min(feed_forward)
+            control.accel_cmd_mps2.min(tracking.feed_forward_mps2)
         };
         Ok(control)
     }
 
-    /// `a_cmd = a_ref(t + x·τ) + k_speed (v_ref - v) + k_position (s_ref - s)`, m/s².
-    fn accel_command<R: LongitudinalReference + ?Sized>(
+    /// The commands with the longitudinal command `accel_mps2` and pure pursuit's steering;
+    /// errs when either is not finite.
+    fn control(
+        &self,
+        state: &EgoState,
+        path: &ReferencePath,
+        accel_mps2: f64,
+    ) -> Result<Control, SimError> {
+        Ok(Control {
+            accel_cmd_mps2: finite("control.accel_cmd_mps2", accel_mps2)?,
+            steer_cmd_rad: finite("control.steer_cmd_rad", self.steer_command(state, path))?,
+        })
+    }
+
+    /// Tracking of the reference at `t_s`: `a_cmd = a_ref(t + x·τ) + k_speed (v_ref - v) +
+    /// k_position (s_ref - s)`, with the reference now and its feed-forward term.
+    fn tracking<R: LongitudinalReference + ?Sized>(
         &self,
         state: &EgoState,
         path: &ReferencePath,
         reference: &R,
         t_s: f64,
-    ) -> f64 {
+    ) -> Tracking {
         let now = reference.sample(t_s);
-        let ahead = reference.sample(t_s + PREVIEW_LAG_FRACTION * self.vehicle.accel_lag_s);
+        let feed_forward_mps2 = reference
+            .sample(t_s + PREVIEW_LAG_FRACTION * self.vehicle.accel_lag_s)
+            .a_mps2;
         let s = front_s(state, &self.vehicle, path);
-        ahead.a_mps2
-            + self.params.k_speed * (now.v_mps - state.v)
-            + self.params.k_position * (now.s_m - s)
+        Tracking {
+            now,
+            feed_forward_mps2,
+            accel_mps2: feed_forward_mps2
+                + self.params.k_speed * (now.v_mps - state.v)
+                + self.params.k_position * (now.s_m - s),
+        }
     }
 
     /// Pure pursuit: `δ = atan(2 l_wb sin α / l_d)`, rad.
