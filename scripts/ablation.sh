@@ -7,11 +7,13 @@
 #   default          the shipped defaults
 #   extrapolate      tracker.prediction = "extrapolate" (no significance gate of the motion)
 #   cv               tracker.motion_model = "cv" (one constant-velocity model, no IMM)
+#   presence_0       tracker.presence_z = 0 (present on the path by the lateral mean alone)
 #   publish_1_of_1   tracker.publish_hits = tracker.publish_cycles = 1 (every track listed)
 #   delete_0         tracker.delete_misses = 0 (a listed track leaves on its existence alone)
 #   b_z_6            planner.b_z = 6 (plan Z brakes at the reserve's b_safe, not the full brake)
 #   tracked_z        controller.full_brake = false (plan Z tracked like any plan)
-#   noise_tol_0      planner.noise_tol = 0 (no relaxation within the noise, no standstill hold)
+#   noise_tol_0      planner.noise_tol = 0 (no relaxation within the noise, no grading)
+#   no_standstill_hold planner.standstill_hold = false (a standing ego inside a bound: plan Z)
 #   no_hysteresis    planner.p_release = planner.p_confirm = 0.9
 #   no_comfort       planner.b_comfort = 0 (tails without the comfortable-deceleration bound)
 #   all_off          all of the above at once
@@ -30,19 +32,21 @@ source scripts/readme-table.sh
 runs="${RUNS:-400}"
 out=results/ablation
 scenarios=(crosswalk cut_in free_road lead_vehicle_clutter phantom_ahead)
-rows=(default extrapolate cv publish_1_of_1 delete_0 b_z_6 tracked_z noise_tol_0 no_hysteresis
-    no_comfort all_off)
+rows=(default extrapolate cv presence_0 publish_1_of_1 delete_0 b_z_6 tracked_z noise_tol_0
+    no_standstill_hold no_hysteresis no_comfort all_off)
 
 flags() { # row -> its --set flags, one per line
     case "$1" in
     default) ;;
     extrapolate) echo 'tracker.prediction="extrapolate"' ;;
     cv) echo 'tracker.motion_model="cv"' ;;
+    presence_0) echo tracker.presence_z=0 ;;
     publish_1_of_1) printf '%s\n' tracker.publish_hits=1 tracker.publish_cycles=1 ;;
     delete_0) echo tracker.delete_misses=0 ;;
     b_z_6) echo planner.b_z=6 ;;
     tracked_z) echo controller.full_brake=false ;;
     noise_tol_0) echo planner.noise_tol=0 ;;
+    no_standstill_hold) echo planner.standstill_hold=false ;;
     no_hysteresis) echo planner.p_release=0.9 ;;
     no_comfort) echo planner.b_comfort=0 ;;
     all_off)

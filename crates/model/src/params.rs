@@ -129,6 +129,11 @@ pub struct PlannerParams {
     /// brake to meet it, and a reserve the pins are inside is graded up to `b_z`. 0 turns
     /// both off: every such plan is plan Z.
     pub noise_tol: f64,
+    /// Whether pins standing still inside an object's bound hold: when no motion meets the
+    /// gap rows and Plan-Z rows of a standing ego (it stopped closer than `d0`), the plan is
+    /// the hold (those rows relaxed to it, whatever the violation) instead of plan Z. false:
+    /// only violations within `noise_tol` are relaxed, and the rest is plan Z.
+    pub standstill_hold: bool,
     /// Reserve deceleration of hypothetical objects, m/s² (positive, at most `b_z`): every
     /// plan that considers a hypothetical object keeps a stop at this deceleration possible
     /// before it (graded up to `b_z` like any reserve). `None`: `b_safe`.
@@ -171,6 +176,7 @@ impl Default for PlannerParams {
             j_z: 30.0,
             reinit_tolerance: 0.5,
             noise_tol: 0.5,
+            standstill_hold: true,
             b_hypothetical: None,
             conflict_margin: 1.0,
         }

@@ -173,6 +173,10 @@ pub struct TrackerSettings {
     /// Floor of the standard deviation of a track's along-path speed in the growth of its
     /// predicted position std, m/s.
     pub speed_std_mps: f64,
+    /// Number of standard deviations of a track's lateral position by which its predicted
+    /// lateral offset may lie outside the lane and still count as present on the ego's
+    /// path (0: the mean alone decides).
+    pub presence_z: f64,
     /// M of the M-of-N publication rule: a track enters the planner's object list once it
     /// was detected in at least this many of its last `publish_cycles` sensor cycles.
     pub publish_hits: usize,
@@ -204,6 +208,7 @@ impl Default for TrackerSettings {
             prediction: PredictionModel::Significant,
             motion_z: 3.0,
             speed_std_mps: 0.5,
+            presence_z: 1.0,
             publish_hits: 2,
             publish_cycles: 3,
             delete_misses: 5,

@@ -417,8 +417,9 @@ pub(crate) fn setup(
 /// an object a little closer than the previous plan assumed so costs a little more
 /// deceleration, not the fallback. Beyond `b_z`, pins whose `b_z` stopping point is past the
 /// bound by at most `noise_tol` get `b_z` (the rows are then relaxed where the problem is
-/// built); anything else is `Err` with the reason: plan Z. With `noise_tol = 0` no reserve
-/// is graded.
+/// built); pins standing still get `b_z` whatever the distance when `standstill_hold` is on
+/// (the hold is then the plan); anything else is `Err` with the reason: plan Z. With
+/// `noise_tol = 0` no reserve of moving pins is graded.
 ///
 /// [`stop_bound`]: crate::constraints::stop_bound
 pub(crate) fn reserve(request: &PlanRequest, considered: &[usize]) -> Result<Reserve, String> {
@@ -449,7 +450,11 @@ pub(crate) fn reserve(request: &PlanRequest, considered: &[usize]) -> Result<Res
             let room = bound - s - params.t_react * v;
             let needed = if room > 0.0 { v * v / (2.0 * room) } else { f64::INFINITY };
             graded = allowed;
-            if allowed && needed <= params.b_z {
+            if params.standstill_hold && v <= 0.0 {
+                // Standing inside the bound: the hold is the plan (the rows relaxed to it).
+                graded = true;
+                Ok(params.b_z)
+            } else if allowed && needed <= params.b_z {
                 Ok(needed)
             } else if allowed && stop_at(params.b_z) - bound <= params.noise_tol {
                 Ok(params.b_z)

@@ -1,5 +1,5 @@
 //! The planner in the closed loop's terms: a reserve the pins are a little inside is graded,
-//! not a fallback; rows a standing ego cannot meet by a little are relaxed to the hold; the
+//! not a fallback; rows a standing ego cannot meet are relaxed to the hold; the
 //! plans of a noisy approach stay feasible from replan to replan; confirmation keeps its
 //! status between `p_release` and `p_confirm`, and crossing `p_confirm` does not demand a
 //! harder brake than the comfortable tails prepared.
@@ -97,7 +97,7 @@ fn a_reserve_the_pins_are_a_little_inside_is_graded_by_the_closed_form() {
 }
 
 #[test]
-fn a_standing_ego_a_little_inside_its_gap_holds_and_one_far_inside_is_plan_z() {
+fn a_standing_ego_inside_its_gap_holds_by_exactly_its_violation() {
     // Standing at s = 10 m behind an object whose bound lo - d0 = (12.2 - 0.3) - 2 = 9.9 m:
     // inside by 0.1 m. No plan can move back: the rows are relaxed by 0.1 m and the plan is
     // the hold.
@@ -115,12 +115,44 @@ fn a_standing_ego_a_little_inside_its_gap_holds_and_one_far_inside_is_plan_z() {
     );
     assert!(result.branches[0].s.iter().all(|&s| s == 10.0));
     common::check(&r, &result).unwrap();
-    // 0.6 m inside, beyond noise_tol = 0.5 m: plan Z.
+    // 1.6 m inside (stopped 0.4 m from the object's lower bound), far beyond noise_tol =
+    // 0.5 m: with `standstill_hold` still the hold, relaxed by exactly 1.6 m (no motion
+    // meets the rows; plan Z would stand still too).
     let mut r = r;
-    r.objects = vec![wall(4, 1.0, 11.7, 0.1, &params)];
+    r.objects = vec![wall(4, 1.0, 10.7, 0.1, &params)];
+    let result = plan(&r, &mut ws).unwrap();
+    assert_eq!(result.policy, Policy::B, "{:?}", result.fallback);
+    assert_eq!(ws.last_stats().unwrap().path, SolvePath::Hold);
+    assert!(
+        (result.relaxed_m - 1.6).abs() < 1e-9,
+        "{}",
+        result.relaxed_m
+    );
+    assert!(result
+        .branches
+        .iter()
+        .all(|b| b.s.iter().all(|&s| s == 10.0)));
+    // Plan C too: every branch holds.
+    r.policy = Policy::C;
+    r.objects[0].existence = 0.5;
+    let result = plan(&r, &mut ws).unwrap();
+    assert_eq!(result.policy, Policy::C, "{:?}", result.fallback);
+    assert!(result
+        .branches
+        .iter()
+        .all(|b| b.s.iter().all(|&s| s == 10.0)));
+    // Without it, beyond noise_tol is plan Z, and within it still the hold.
+    r.params.standstill_hold = false;
     let result = plan(&r, &mut ws).unwrap();
     assert_eq!(result.policy, Policy::Z);
     assert!(result.fallback.is_some());
+    r.objects = vec![wall(4, 0.5, 12.2, 0.1, &params)];
+    assert_eq!(plan(&r, &mut ws).unwrap().policy, Policy::C);
+    // A moving ego far inside is plan Z whatever `standstill_hold` says.
+    r.params.standstill_hold = true;
+    r.pinned = pins_at(10.0, 5.0, &params);
+    r.objects = vec![wall(4, 1.0, 12.0, 0.1, &params)];
+    assert_eq!(plan(&r, &mut ws).unwrap().policy, Policy::Z);
 }
 
 /// Replans of an approach to a stationary object whose measured face jitters from replan to

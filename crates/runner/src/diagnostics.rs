@@ -442,7 +442,7 @@ mod tests {
     #[test]
     fn a_planner_fallback_is_classified_by_its_pins() {
         // A wall 5 m ahead of pins at 10 m/s: inside the stopping distance (infeasible);
-        // the same wall ahead of pins at rest that are already past its bound: standstill.
+        // the same wall ahead of pins at rest that are already past its bound: the hold.
         let params = PlannerParams::default();
         let n = params.n;
         let wall = |at: f64| phantasis_model::ObjectPrediction {
@@ -470,8 +470,14 @@ mod tests {
             plan_z_reason(&fast, params.pin),
             Some(PlanZReason::Infeasible)
         );
+        // Standing past the bound is the hold (`standstill_hold`), no fallback; without it,
+        // plan Z classified as standstill.
         let held = phantasis_planner::plan(&request(vec![10.0, 10.0, 10.0], 10.5), &mut ws)
             .expect("valid request");
+        assert_eq!(plan_z_reason(&held, params.pin), None);
+        let mut r = request(vec![10.0, 10.0, 10.0], 10.5);
+        r.params.standstill_hold = false;
+        let held = phantasis_planner::plan(&r, &mut ws).expect("valid request");
         assert_eq!(
             plan_z_reason(&held, params.pin),
             Some(PlanZReason::Standstill)

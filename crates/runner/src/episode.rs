@@ -19,10 +19,10 @@
 
 use phantasis_model::time::{micros_to_secs, secs_to_micros};
 use phantasis_model::{
-    EgoState, Micros, ObjectScript, OrientedBox, Origin, PhantomSource, PlanRequest, Policy,
-    SensorPose, Track, TruthObject,
+    EgoState, Micros, ObjectScript, OrientedBox, Origin, PhantomSource, PlanRequest, PlannerParams,
+    Policy, SensorPose, Track, TruthObject,
 };
-use phantasis_planner::{initial_pins, Workspace};
+use phantasis_planner::{initial_pins, SolvePath, Workspace};
 use phantasis_scenario::Instance;
 use phantasis_sensor::{
     hypothetical_objects, lane_state, nearest_conflict, path_sight_end, predict_objects,
@@ -51,9 +51,19 @@ pub enum Driver {
 struct Active {
     from_us: Micros,
     reference: PlanReference,
-    /// A plan Z's full deceleration (m/s²): the reference is followed as an emergency brake
-    /// (`phantasis_sim::controller`'s full brake); `None`: tracked.
+    /// The full deceleration (m/s²) of an emergency plan ([`emergency`]): the reference is
+    /// followed as an emergency brake (`phantasis_sim::controller`'s full brake); `None`:
+    /// tracked.
     full_brake_mps2: Option<f64>,
+}
+
+/// Whether a plan is an emergency stop, followed as a full brake: plan Z, or a hold whose
+/// pins stand inside an object's bound by more than `noise_tol` (`standstill_hold`: the
+/// ego stopped closer than `d0` allows, where the plan used to be plan Z; a hold within the
+/// noise is tracked like any plan).
+fn emergency(record: &PlanRecord, params: &PlannerParams) -> bool {
+    record.result.policy == Policy::Z
+        || (record.solve.path == SolvePath::Hold && record.result.relaxed_m > params.noise_tol)
 }
 
 /// Runs one episode of `instance` with `driver`; the sensor's draws come from `seed`.
@@ -185,8 +195,7 @@ pub fn episode(
             pending.push(Active {
                 from_us: record.active_from_us,
                 reference: PlanReference::new(t_s, params.ts, s.clone())?,
-                full_brake_mps2: (instance.controller.full_brake
-                    && record.result.policy == Policy::Z)
+                full_brake_mps2: (instance.controller.full_brake && emergency(&record, params))
                     .then_some(params.b_z),
             });
             last_plan = Some(s);
@@ -470,4 +479,69 @@ pub fn suspect_track(record: &SensorRecord, suspect: Origin) -> Option<&Track> {
         .iter()
         .filter(|t| t.origin == suspect)
         .max_by(|a, b| a.existence.total_cmp(&b.existence))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use phantasis_model::{DetectorRates, ObjectKind, ObjectPrediction};
+
+    /// The record of the plan of policy B for pins `pinned` behind a stationary object
+    /// whose nearest face is at `face` (m, std 0.1).
+    fn record(pinned: Vec<f64>, face: f64) -> PlanRecord {
+        let params = PlannerParams::default();
+        let n = params.n;
+        let objects = vec![ObjectPrediction {
+            id: 1,
+            existence: 1.0,
+            mean: vec![face; n],
+            std: vec![0.1; n],
+            speed: vec![0.0; n],
+            present: None,
+            kind: ObjectKind::Tracked,
+        }];
+        let request = PlanRequest {
+            params,
+            detector: DetectorRates::new(0.9, 0.6),
+            policy: Policy::B,
+            pinned,
+            objects: objects.clone(),
+            confirmed: Vec::new(),
+            crossing: None,
+        };
+        let mut ws = Workspace::new();
+        let result = phantasis_planner::plan(&request, &mut ws).unwrap();
+        PlanRecord {
+            t0_us: 0,
+            active_from_us: 0,
+            pins_rebuilt: false,
+            objects,
+            result,
+            solve: *ws.last_stats().unwrap(),
+            lanes: Vec::new(),
+            p_go: None,
+        }
+    }
+
+    #[test]
+    fn plan_z_and_a_hold_far_inside_a_bound_are_emergencies_and_other_plans_are_not() {
+        let params = PlannerParams::default();
+        // Standing at 10 m; the bound is face - 3·0.1 - d0. 0.1 m inside: a hold within the
+        // noise (0.5 m), tracked. 1.6 m inside: the hold that replaces plan Z, a full brake.
+        let near = record(vec![10.0; 3], 12.2);
+        assert_eq!(near.solve.path, SolvePath::Hold);
+        assert!(!emergency(&near, &params));
+        let far = record(vec![10.0; 3], 10.7);
+        assert_eq!(far.solve.path, SolvePath::Hold);
+        assert!((far.result.relaxed_m - 1.6).abs() < 1e-9);
+        assert!(emergency(&far, &params));
+        // 10 m/s with the object 8.3 m ahead cannot stop before it: plan Z.
+        let fallback = record(vec![-2.0, -1.0, 0.0], 8.3);
+        assert_eq!(fallback.result.policy, Policy::Z);
+        assert!(emergency(&fallback, &params));
+        // Far from the object: a solved plan, tracked.
+        let free = record(vec![-2.0, -1.0, 0.0], 80.0);
+        assert_eq!(free.result.policy, Policy::B);
+        assert!(!emergency(&free, &params));
+    }
 }

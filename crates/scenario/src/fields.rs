@@ -406,6 +406,7 @@ pub(crate) fn for_each_number(file: &mut FileSpec, visit: &mut dyn FnMut(Number<
     );
     w.real("tracker.motion_z", &mut t.motion_z, non_neg);
     w.real("tracker.speed_std_mps", &mut t.speed_std_mps, non_neg);
+    w.real("tracker.presence_z", &mut t.presence_z, non_neg);
     let cycles = Range {
         lo: End::Closed(1.0),
         hi: End::Closed(phantasis_model::TrackerSettings::MAX_PUBLISH_CYCLES as f64),

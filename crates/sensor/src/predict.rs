@@ -18,8 +18,13 @@
 //! h_d    = L/2 |sin(ψ-θ)| + W/2 |cos(ψ-θ)|  half extent across the path, m
 //! face_0 = s_c - h_s                        the face nearest to the ego, m
 //! t_i    = i · ts,  i = 0..n-1               from the tracks' time (the plan's t0)
-//! present_i = |d_i| <= lane_width / 2 + h_d
+//! σ_d    = √(nᵀ P_xy n)                     lateral position std, m
+//! present_i = |d_i| <= lane_width / 2 + h_d + presence_z · σ_d
 //! ```
+//!
+//! `presence_z` (default 1) counts an object whose lateral estimate lies just outside the
+//! lane, within its own uncertainty of the edge, as on the path: a pedestrian measured at
+//! the kerb with noise is not left out of the planner's rows by its mean.
 //!
 //! How the motion is carried over the horizon is `TrackerSettings::prediction`:
 //!
@@ -242,7 +247,7 @@ fn predict_one(
     if !track.existence.is_finite() || g.std_s() <= 0.0 || g.face_0() < ego_front_s {
         return None;
     }
-    let reach = 0.5 * lane_width_m + g.half_d;
+    let reach = 0.5 * lane_width_m + g.half_d + settings.presence_z * g.var_d.max(0.0).sqrt();
     let present: Vec<bool> = course.d.iter().map(|d| d.abs() <= reach).collect();
     if !present.iter().any(|&p| p) {
         return None;

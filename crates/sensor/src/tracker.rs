@@ -390,6 +390,13 @@ fn check_motion(settings: &TrackerSettings) -> Result<(), SensorError> {
         0.0,
         f64::MAX,
         "is negative",
+    )?;
+    check_range(
+        "tracker.presence_z",
+        settings.presence_z,
+        0.0,
+        f64::MAX,
+        "is negative",
     )
 }
 
@@ -540,7 +547,7 @@ mod tests {
             other => panic!("{other}"),
         };
         type Edit = fn(&mut TrackerSettings);
-        let cases: [(Edit, &str); 7] = [
+        let cases: [(Edit, &str); 8] = [
             (
                 |s| s.steady_accel_noise_mps2 = 3.5,
                 "tracker.steady_accel_noise_mps2",
@@ -551,6 +558,7 @@ mod tests {
             ),
             (|s| s.mode_switch_p = 0.0, "tracker.mode_switch_p"),
             (|s| s.motion_z = -1.0, "tracker.motion_z"),
+            (|s| s.presence_z = -1.0, "tracker.presence_z"),
             (|s| s.publish_hits = 0, "tracker.publish_hits"),
             (|s| s.publish_hits = 4, "tracker.publish_hits"),
             (

@@ -12,11 +12,13 @@ use phantasis_sensor::predict_objects;
 
 const LANE_M: f64 = 3.5;
 
-/// The extrapolating prediction with a speed std floor of 0.5 m/s.
+/// The extrapolating prediction with a speed std floor of 0.5 m/s, present where the mean
+/// is in the lane (no lateral margin).
 fn extrapolate() -> TrackerSettings {
     TrackerSettings {
         prediction: PredictionModel::Extrapolate,
         speed_std_mps: 0.5,
+        presence_z: 0.0,
         ..TrackerSettings::default()
     }
 }
@@ -491,10 +493,64 @@ fn lateral_motion_moves_into_the_lane_only_when_significant() {
     let e = only(predict(van(0.1), &extrapolate()));
     let present = e.present.unwrap();
     assert!(present[46..].iter().all(|&p| p) && present[..45].iter().all(|&p| !p));
-    // 1 m/s toward the lane is significant: present from t = 0.5 s (d = -2.7 m).
+    // 1 m/s toward the lane is significant. Present where |d| <= 2.75 m plus the lateral
+    // margin presence_z · σ_d = 1 · 0.3 m: from t = 0.15 s, i = 2 (d = -3.0 m); without the
+    // margin from t = 0.45 s, i = 5 (d = -2.7 m).
     let o = only(predict(van(1.0), &TrackerSettings::default()));
+    let want: Vec<bool> = (0..60).map(|i| i >= 2).collect();
+    assert_eq!(o.present, Some(want));
+    let mean_only = TrackerSettings {
+        presence_z: 0.0,
+        ..TrackerSettings::default()
+    };
+    let o = only(predict(van(1.0), &mean_only));
     let want: Vec<bool> = (0..60).map(|i| i >= 5).collect();
     assert_eq!(o.present, Some(want));
+}
+
+#[test]
+fn an_object_at_the_lane_edge_is_present_within_presence_z_lateral_deviations() {
+    let params = PlannerParams::default();
+    let path = &paths()[1];
+    // A standing pedestrian (0.5 m box) right of the lane: it reaches the lane when
+    // |d| <= 1.75 + 0.25 = 2.0 m. Lateral std 0.15 m; no speed to speak of.
+    let p = [
+        [0.04, 0.0, 0.0, 0.0],
+        [0.0, 0.0225, 0.0, 0.0],
+        [0.0, 0.0, 0.25, 0.0],
+        [0.0, 0.0, 0.0, 0.25],
+    ];
+    let at = |d: f64| {
+        let mut t = track_with_covariance(path, (230.0, d), (0.0, 0.0), p);
+        t.length = 0.5;
+        t.width = 0.5;
+        t
+    };
+    let present = |d: f64, z: f64| {
+        let settings = TrackerSettings {
+            presence_z: z,
+            ..TrackerSettings::default()
+        };
+        let objects = predict_objects(&[at(d)], path, 200.0, LANE_M, &params, &settings);
+        match objects.as_slice() {
+            [] => false,
+            [o] => {
+                let flags = o.present.clone().unwrap();
+                assert!(flags.iter().all(|&f| f), "a standing object: all or none");
+                true
+            }
+            _ => panic!("one track, one object"),
+        }
+    };
+    // 4 cm outside: absent by its mean, present with one std (reach 2.15 m).
+    assert!(!present(-2.04, 0.0));
+    assert!(present(-2.04, 1.0));
+    // 0.2 m outside: beyond one std (2.15), within two (2.3).
+    assert!(!present(-2.2, 1.0));
+    assert!(present(-2.2, 2.0));
+    // The same on the other side, and inside the lane whatever the margin.
+    assert!(present(2.14, 1.0) && !present(2.16, 1.0));
+    assert!(present(-1.9, 0.0));
 }
 
 #[test]

@@ -1,5 +1,6 @@
 //! One setup, solved: the policy's problem built, the exact feasibility checks (the full
-//! brake, and the fastest motion for pass rows), the relaxation within `noise_tol`, the
+//! brake, and the fastest motion for pass rows), the relaxation within `noise_tol` (any
+//! violation when the pins stand still and `standstill_hold` is on), the
 //! certified active-set solve, clarabel, the risk loop, the solution check, and the result
 //! (or plan Z with its reason).
 
@@ -159,8 +160,14 @@ pub(super) fn plan_policy(
     stats.tails_comfortable = setup.tail_decel < -params.a_min;
     let mut relaxed = 0.0;
     if let Some(reason) = infeasible {
-        let relaxation = if params.noise_tol > 0.0 {
-            ws.problem.cons.relax(&brake, params.noise_tol, &names)
+        // Standing still, the full brake is the hold: any violation it leaves is relaxed.
+        let tol = if params.standstill_hold && frame.holds(layout, &brake) {
+            f64::INFINITY
+        } else {
+            params.noise_tol
+        };
+        let relaxation = if tol > 0.0 {
+            ws.problem.cons.relax(&brake, tol, &names)
         } else {
             Err(reason)
         };
@@ -183,7 +190,7 @@ pub(super) fn plan_policy(
     stats.cones = ws.problem.cons.cones.len();
     if relaxed > 0.0 && frame.holds(layout, &brake) {
         // Standing still, the relaxed rows admit only the hold: it is the plan, unless it
-        // misses a pass row.
+        // misses a pass row (relaxation leaves pass rows alone).
         if let Some(reason) = ws.problem.cons.violation(&brake, &names) {
             return plan_z_result(request, Some(format!("infeasible: the hold {reason}")), 0);
         }

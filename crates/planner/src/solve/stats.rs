@@ -21,8 +21,8 @@ pub enum SolvePath {
     ///
     /// [`SolverOptions::fast_settings`]: crate::SolverOptions::fast_settings
     ClarabelDefault,
-    /// The pins stand still and the rows relaxed within `noise_tol` admit only the hold: the
-    /// plan is the hold, with no solve.
+    /// The pins stand still and the relaxed rows (within `noise_tol`, or any violation with
+    /// `standstill_hold`) admit only the hold: the plan is the hold, with no solve.
     Hold,
     /// The plan is plan Z: requested, or a fallback whose reason is the result's
     /// `fallback` (an object inside the pinned stopping distance, the full brake proving
