@@ -198,7 +198,8 @@ pub struct PlanResult {
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub confirmed: Vec<u64>,
     /// The largest relaxation of a row that the pinned state forced on the plan, m (0 when
-    /// none; at most `params.noise_tol`).
+    /// none; at most `params.noise_tol`, except for the hold of pins standing still under
+    /// `params.standstill_hold`).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub relaxed_m: f64,
     /// The maneuver at the request's crossing conflict (absent without one, for policy A,

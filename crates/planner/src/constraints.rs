@@ -395,12 +395,10 @@ impl Constraints {
     /// [`CHECK_TOL`].
     ///
     /// [`Frame::full_brake`]: crate::grid::Frame::full_brake
-    pub fn infeasibility(&self, brake: &[f64], names: &[&str]) -> Option<String> {
+    pub fn infeasibility(&self, brake: &[f64], names: &[&'static str]) -> Option<Infeasible> {
         self.exceeded(brake, names)
             .find(|&(kind, excess, _)| !excess.is_nan() && kind.is_none_or(Kind::grows_with_motion))
-            .map(|(_, excess, what)| {
-                format!("infeasible: even a full brake at a_min violates {what} by {excess:.3e}")
-            })
+            .map(|(_, excess, place)| Infeasible { place, excess })
     }
 
     /// Why a pass row cannot hold, when the fastest motion `fastest` ([`Frame::fastest`])
@@ -408,7 +406,7 @@ impl Constraints {
     /// so every motion violates it. `None` when the fastest motion meets every pass row.
     ///
     /// [`Frame::fastest`]: crate::grid::Frame::fastest
-    pub fn unreachable(&self, fastest: &[f64], names: &[&str]) -> Option<String> {
+    pub fn unreachable(&self, fastest: &[f64], names: &[&'static str]) -> Option<String> {
         self.exceeded(fastest, names)
             .find(|&(kind, excess, _)| excess.is_nan() || matches!(kind, Some(Kind::Pass(_))))
             .map(|(_, excess, what)| {
@@ -432,7 +430,12 @@ impl Constraints {
     /// are left as they are (the full brake is no measure of them).
     ///
     /// [`Frame::full_brake`]: crate::grid::Frame::full_brake
-    pub fn relax(&mut self, brake: &[f64], tol: f64, names: &[&str]) -> Result<f64, String> {
+    pub fn relax(
+        &mut self,
+        brake: &[f64],
+        tol: f64,
+        names: &[&'static str],
+    ) -> Result<f64, String> {
         // First every shift is checked, then all are applied: a refusal changes nothing.
         let mut largest: f64 = 0.0;
         let measured = |row: &&Row| !matches!(row.kind, Kind::Pass(_));
@@ -482,7 +485,7 @@ impl Constraints {
 
     /// The first row or cone violated at x by more than [`CHECK_TOL`] relative to the
     /// magnitude of its terms, described in words.
-    pub fn violation(&self, x: &[f64], names: &[&str]) -> Option<String> {
+    pub fn violation(&self, x: &[f64], names: &[&'static str]) -> Option<String> {
         self.exceeded(x, names)
             .next()
             .map(|(_, excess, what)| format!("solution violates {what} by {excess:.3e}"))
@@ -494,8 +497,8 @@ impl Constraints {
     fn exceeded<'a>(
         &'a self,
         x: &'a [f64],
-        names: &'a [&'a str],
-    ) -> impl Iterator<Item = (Option<Kind>, f64, String)> + 'a {
+        names: &'a [&'static str],
+    ) -> impl Iterator<Item = (Option<Kind>, f64, Place)> + 'a {
         let rows = self.rows.iter().filter_map(move |row| {
             // The scale only matters for a row beyond its bound.
             let over = row.lin.eval(x) - row.upper;
@@ -504,9 +507,13 @@ impl Constraints {
             }
             let (excess, scale) = row.excess(x);
             (excess.is_nan() || excess > CHECK_TOL * scale).then(|| {
-                let (branch, i) = row.at;
-                let what = format!("{:?} at index {i} of branch {}", row.kind, names[branch]);
-                (Some(row.kind), excess, what)
+                let (branch, index) = row.at;
+                let place = Place::Row {
+                    kind: row.kind,
+                    index,
+                    branch: names[branch],
+                };
+                (Some(row.kind), excess, place)
             })
         });
         let cones = self.cones.iter().filter_map(move |cone| {
@@ -514,14 +521,59 @@ impl Constraints {
             let excess = u1.hypot(u2) - t;
             let scale = 1.0 + t.abs() + u1.hypot(u2);
             (excess.is_nan() || excess > CHECK_TOL * scale).then(|| {
-                (
-                    None,
-                    excess,
-                    format!("{:?} at index {}", cone.kind, cone.index),
-                )
+                let place = Place::Cone {
+                    kind: cone.kind,
+                    index: cone.index,
+                };
+                (None, excess, place)
             })
         });
         rows.chain(cones)
+    }
+}
+
+/// Where a row or cone is, for a reason in words (formatted only when one is given).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Place {
+    /// A linear row: its kind, support index and branch name.
+    Row {
+        kind: Kind,
+        index: usize,
+        branch: &'static str,
+    },
+    /// A Plan-Z cone: its kind and support index.
+    Cone { kind: Kind, index: usize },
+}
+
+impl std::fmt::Display for Place {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Place::Row {
+                kind,
+                index,
+                branch,
+            } => write!(f, "{kind:?} at index {index} of branch {branch}"),
+            Place::Cone { kind, index } => write!(f, "{kind:?} at index {index}"),
+        }
+    }
+}
+
+/// The full brake violating a row that grows with motion: the problem is infeasible.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Infeasible {
+    /// The first such row (or cone).
+    pub place: Place,
+    /// By how much, in the row's unit.
+    pub excess: f64,
+}
+
+impl std::fmt::Display for Infeasible {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "infeasible: even a full brake at a_min violates {} by {:.3e}",
+            self.place, self.excess
+        )
     }
 }
 

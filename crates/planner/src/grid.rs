@@ -13,6 +13,7 @@
 //! measured facts). Every difference stencil is then affine in x with a small constant.
 
 use phantasis_model::PlannerParams;
+use smallvec::SmallVec;
 
 /// The first pins `s_i = s + v·t_i + a·t_i²/2`, `t_i = i·ts`, `i = 0..=pin`, m.
 ///
@@ -37,16 +38,27 @@ pub fn initial_pins(s: f64, v: f64, a: f64, params: &PlannerParams) -> Vec<f64> 
 /// j_i = (s_{i+3} - 3 s_{i+2} + 3 s_{i+1} - s_i)/ts³
 /// ```
 pub fn derivatives(s: &[f64], ts: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-    let v: Vec<f64> = s.windows(2).map(|w| (w[1] - w[0]) / ts).collect();
-    let a: Vec<f64> = s
-        .windows(3)
-        .map(|w| (w[2] - 2.0 * w[1] + w[0]) / (ts * ts))
-        .collect();
-    let j: Vec<f64> = s
-        .windows(4)
-        .map(|w| (w[3] - 3.0 * w[2] + 3.0 * w[1] - w[0]) / (ts * ts * ts))
-        .collect();
+    let (mut v, mut a, mut j) = (Vec::new(), Vec::new(), Vec::new());
+    derivatives_into(s, ts, (&mut v, &mut a, &mut j));
     (v, a, j)
+}
+
+/// [`derivatives`] into the given vectors (cleared first; no allocation when their
+/// capacity suffices).
+pub(crate) fn derivatives_into(
+    s: &[f64],
+    ts: f64,
+    (v, a, j): (&mut Vec<f64>, &mut Vec<f64>, &mut Vec<f64>),
+) {
+    v.clear();
+    v.extend(s.windows(2).map(|w| (w[1] - w[0]) / ts));
+    a.clear();
+    a.extend(s.windows(3).map(|w| (w[2] - 2.0 * w[1] + w[0]) / (ts * ts)));
+    j.clear();
+    j.extend(
+        s.windows(4)
+            .map(|w| (w[3] - 3.0 * w[2] + 3.0 * w[1] - w[0]) / (ts * ts * ts)),
+    );
 }
 
 /// Where each point of each branch lives among the solver's variables.
@@ -98,8 +110,8 @@ pub(crate) struct Frame {
     pub ts: f64,
     /// Pin index P.
     pub pin: usize,
-    /// `s_i - s_P` for `i = 0..=P`, m.
-    pub pinned_rel: Vec<f64>,
+    /// `s_i - s_P` for `i = 0..=P`, m (inline for up to 8 pins).
+    pub pinned_rel: SmallVec<[f64; 8]>,
 }
 
 impl Frame {
@@ -132,8 +144,11 @@ impl Frame {
     /// (by induction, `v_i >= max(v_{i-1} + a_min ts, 0)`); in a branch's tail (`i > 2P`,
     /// reached by the accelerations `a_{i-2}` with `i - 2 >= 2P - 1`) `-tail_decel`
     /// (m/s², positive, at most `-a_min`) takes the place of `a_min`.
-    pub fn full_brake(&self, layout: Layout, a_min: f64, tail_decel: f64) -> Vec<f64> {
-        let mut x = vec![0.0; layout.nvar()];
+    /// It is written into `x` (resized to the layout; no allocation when its capacity
+    /// suffices).
+    pub fn full_brake(&self, layout: Layout, a_min: f64, tail_decel: f64, x: &mut Vec<f64>) {
+        x.clear();
+        x.resize(layout.nvar(), 0.0);
         for branch in 0..layout.branches {
             let (mut prev2, mut prev) = (self.pinned_rel[self.pin - 1], self.pinned_rel[self.pin]);
             for i in self.pin + 1..layout.n {
@@ -145,7 +160,6 @@ impl Frame {
                 (prev2, prev) = (prev, d);
             }
         }
-        x
     }
 
     /// The fastest motion from the pins in the variables of a layout: every branch follows
@@ -177,19 +191,30 @@ impl Frame {
     pub fn holds(&self, layout: Layout, brake: &[f64]) -> bool {
         let s_p = self.pinned_rel[self.pin];
         (0..layout.branches).all(|b| {
-            let d = self.sequence(layout, b, brake);
-            d[self.pin + 1..].iter().all(|&d| (d - s_p).abs() <= 1e-9)
+            (self.pin + 1..layout.n).all(|i| {
+                layout
+                    .col(b, i)
+                    .is_some_and(|c| (self.base(i) + brake[c] - s_p).abs() <= 1e-9)
+            })
         })
     }
 
-    /// The relative sequence `d_0..d_{n-1}` of one branch from the solution `x`.
+    /// [`Frame::sequence_into`] as a new vector.
+    #[cfg(test)]
     pub fn sequence(&self, layout: Layout, branch: usize, x: &[f64]) -> Vec<f64> {
-        (0..layout.n)
-            .map(|i| match layout.col(branch, i) {
-                None => self.pinned_rel[i],
-                Some(c) => self.base(i) + x[c],
-            })
-            .collect()
+        let mut d = Vec::new();
+        self.sequence_into(layout, branch, x, &mut d);
+        d
+    }
+
+    /// The relative sequence `d_0..d_{n-1}` of one branch from the solution `x`, into `d`
+    /// (cleared first; no allocation when its capacity suffices).
+    pub fn sequence_into(&self, layout: Layout, branch: usize, x: &[f64], d: &mut Vec<f64>) {
+        d.clear();
+        d.extend((0..layout.n).map(|i| match layout.col(branch, i) {
+            None => self.pinned_rel[i],
+            Some(c) => self.base(i) + x[c],
+        }));
     }
 }
 

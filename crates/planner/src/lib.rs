@@ -118,5 +118,5 @@ pub use cost::branch_cost;
 pub use grid::{derivatives, initial_pins};
 pub use maneuver::{binary_entropy, decide, postpones};
 pub use policies::{plan_z, weights};
-pub use solve::{plan, NoCertificate, SolvePath, SolveStats, SolverOptions, Workspace};
+pub use solve::{plan, plan_into, NoCertificate, SolvePath, SolveStats, SolverOptions, Workspace};
 pub use validate::{parse_request, validate, JsonError, PlanError};

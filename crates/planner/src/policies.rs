@@ -40,6 +40,12 @@ use phantasis_model::{
 use crate::conflict::{clear_s, stop_s, Deadline, Intention, Occupancy};
 use crate::grid::derivatives;
 
+use smallvec::{smallvec, SmallVec};
+
+/// A short list of object indices (or one number per object): inline up to 8 entries, so
+/// that a replan's setup allocates nothing for the object lists of an ordinary scene.
+pub(crate) type Indices<T> = SmallVec<[T; 8]>;
+
 /// Plan C's normalized branch weights for an uncertain object of existence `p`.
 ///
 /// Paper eq. (5): `w_A = (1 - p)·p_TN + p·p_FP`, `w_B = p·p_TP + (1 - p)·p_FN`; with
@@ -161,7 +167,7 @@ pub(crate) struct BranchSpec {
     /// Its normalized weight.
     pub weight: f64,
     /// `(object index, first index of its gap rows)` of every object it treats as real.
-    pub real: Vec<(usize, usize)>,
+    pub real: Indices<(usize, usize)>,
     /// Its maneuver at the request's crossing conflict: the pass row or the yield rows.
     pub maneuver: Option<Maneuver>,
 }
@@ -170,9 +176,9 @@ pub(crate) struct BranchSpec {
 #[derive(Debug, Clone)]
 pub(crate) struct Setup {
     /// The branches, in output order.
-    pub branches: Vec<BranchSpec>,
+    pub branches: SmallVec<[BranchSpec; 2]>,
     /// Indices of the objects the plan considers (Plan-Z rows).
-    pub considered: Vec<usize>,
+    pub considered: Indices<usize>,
     /// Plan C's normalized weights when it has two branches.
     pub weights: Option<Weights>,
     /// Largest deceleration of every branch's tail, m/s² (positive): `b_comfort` (at most
@@ -231,14 +237,16 @@ pub(crate) fn is_confirmed(request: &PlanRequest, k: usize) -> bool {
             || (o.existence >= p.p_release && request.confirmed.contains(&o.id)))
 }
 
-/// The ids of the tracked objects a request treats as confirmed, ascending.
-pub fn confirmed_ids(request: &PlanRequest) -> Vec<u64> {
-    let mut ids: Vec<u64> = (0..request.objects.len())
-        .filter(|&k| is_confirmed(request, k))
-        .map(|k| request.objects[k].id)
-        .collect();
-    ids.sort_unstable();
-    ids
+/// The ids of the tracked objects a request treats as confirmed, ascending, appended to
+/// `ids`.
+pub(crate) fn confirmed_ids_into(request: &PlanRequest, ids: &mut Vec<u64>) {
+    let from = ids.len();
+    ids.extend(
+        (0..request.objects.len())
+            .filter(|&k| is_confirmed(request, k))
+            .map(|k| request.objects[k].id),
+    );
+    ids[from..].sort_unstable();
 }
 
 /// The lower bound `mean_i - k·std_i` (m, absolute).
@@ -292,20 +300,22 @@ pub(crate) fn setup(
             .iter()
             .position(|o| o.id == c.object && o.kind == ObjectKind::Tracked)
     });
-    let present: Vec<usize> = (0..request.objects.len())
+    let present: Indices<usize> = (0..request.objects.len())
         .filter(|&k| (pin + 1..params.n).any(|i| request.objects[k].is_present(i)))
         .collect();
-    let (hypothetical, tracked): (Vec<usize>, Vec<usize>) = present
+    let (hypothetical, tracked): (Indices<usize>, Indices<usize>) = present
         .iter()
-        .partition(|&&k| request.objects[k].kind == ObjectKind::Hypothetical);
-    let (confirmed, uncertain): (Vec<usize>, Vec<usize>) = tracked
+        .copied()
+        .partition(|&k| request.objects[k].kind == ObjectKind::Hypothetical);
+    let (confirmed, uncertain): (Indices<usize>, Indices<usize>) = tracked
         .iter()
-        .filter(|&&k| Some(k) != vehicle)
-        .partition(|&&k| is_confirmed(request, k));
+        .copied()
+        .filter(|&k| Some(k) != vehicle)
+        .partition(|&k| is_confirmed(request, k));
     // Hypothetical objects: real for B, Plan-Z rows only for C, ignored by A.
-    let considered_c: Vec<usize> = tracked.iter().chain(&hypothetical).copied().collect();
+    let considered_c: Indices<usize> = tracked.iter().chain(&hypothetical).copied().collect();
     let free = pin + 1;
-    let real = |ks: &[usize]| ks.iter().map(|&k| (k, free)).collect::<Vec<_>>();
+    let real = |ks: &[usize]| ks.iter().map(|&k| (k, free)).collect::<Indices<_>>();
     let tail_decel = if params.b_comfort > 0.0 {
         params.b_comfort.min(-params.a_min)
     } else {
@@ -323,13 +333,13 @@ pub(crate) fn setup(
     };
     let rows = conflict.map(|c| ConflictRows::of(c, params, intention));
     let single = |name, real, maneuver: Option<Maneuver>| Setup {
-        branches: vec![branch(name, 1.0, real, maneuver)],
-        considered: Vec::new(),
+        branches: smallvec![branch(name, 1.0, real, maneuver)],
+        considered: Indices::new(),
         weights: None,
         tail_decel,
         conflict: maneuver.and(rows),
     };
-    let not_vehicle = |ks: &[usize]| -> Vec<usize> {
+    let not_vehicle = |ks: &[usize]| -> Indices<usize> {
         ks.iter().copied().filter(|&k| Some(k) != vehicle).collect()
     };
     Some(match (request.policy, conflict) {
@@ -367,7 +377,7 @@ pub(crate) fn setup(
                     b: c.p_go,
                 };
                 Setup {
-                    branches: vec![
+                    branches: smallvec![
                         branch("A", w.a, real(&confirmed), Some(Maneuver::Pass)),
                         branch("B", w.b, real(&confirmed), Some(Maneuver::Yield)),
                     ],
@@ -392,7 +402,7 @@ pub(crate) fn setup(
                 let mut real_b = real(&confirmed);
                 real_b.push((critical, 2 * pin + 1));
                 Setup {
-                    branches: vec![
+                    branches: smallvec![
                         branch("A", w.a, real(&confirmed), None),
                         branch("B", w.b, real_b, None),
                     ],
@@ -467,7 +477,7 @@ pub(crate) fn reserve(request: &PlanRequest, considered: &[usize]) -> Result<Res
                 ))
             }
         })
-        .collect::<Result<Vec<f64>, String>>()?;
+        .collect::<Result<Indices<f64>, String>>()?;
     Ok(Reserve { decel, graded })
 }
 
@@ -475,7 +485,7 @@ pub(crate) fn reserve(request: &PlanRequest, considered: &[usize]) -> Result<Res
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Reserve {
     /// Per considered object, m/s².
-    pub decel: Vec<f64>,
+    pub decel: Indices<f64>,
     /// Whether any was graded above its base reserve.
     pub graded: bool,
 }
@@ -607,10 +617,10 @@ mod tests {
         let real_of =
             |s: &Setup, b: usize| s.branches[b].real.iter().map(|r| r.0).collect::<Vec<_>>();
         let a = setup(&request(Policy::A), Maneuver::Undecided, Intention::Goes).unwrap();
-        assert_eq!((real_of(&a, 0), a.considered.clone()), (vec![0], vec![0]));
+        assert_eq!((real_of(&a, 0), a.considered.to_vec()), (vec![0], vec![0]));
         let b = setup(&request(Policy::B), Maneuver::Undecided, Intention::Goes).unwrap();
         assert_eq!(
-            (real_of(&b, 0), b.considered.clone()),
+            (real_of(&b, 0), b.considered.to_vec()),
             (vec![0, 1, 2], vec![0, 1, 2])
         );
         // C: the hypothetical object (existence 1) is neither confirmed nor the critical
@@ -618,14 +628,14 @@ mod tests {
         let c = setup(&request(Policy::C), Maneuver::Undecided, Intention::Goes).unwrap();
         assert_eq!(real_of(&c, 0), vec![0]);
         assert_eq!(real_of(&c, 1), vec![0, 1]);
-        assert_eq!(c.considered, vec![0, 1, 2]);
+        assert_eq!(c.considered.to_vec(), vec![0, 1, 2]);
         // With only the hypothetical object, C is one branch with its Plan-Z rows.
         let mut alone = request(Policy::C);
         alone.objects = vec![objects[2].clone()];
         let c = setup(&alone, Maneuver::Undecided, Intention::Goes).unwrap();
         assert_eq!(c.branches.len(), 1);
         assert!(c.branches[0].real.is_empty());
-        assert_eq!(c.considered, vec![0]);
+        assert_eq!(c.considered.to_vec(), vec![0]);
     }
 
     #[test]

@@ -11,15 +11,14 @@
 //! Floats compare to 1e-6 relative (plus 1e-9 absolute), booleans and counts exactly. The
 //! wall-clock solve times are not recorded.
 //!
-//! `tests/golden/metrics_before_warm_start.json` is the record as it stood before the
-//! active-set solve was warm started across replans and factored P as a band: the two
-//! solves agree to their accuracy, not bit for bit, so the current record must agree with
-//! that one by the same rule on every metric the older record holds.
+//! The active-set solve is warm started across replans; started cold it returns the same
+//! optima to their accuracy, not bit for bit, so the record must agree with the same runs
+//! started cold (`SolverOptions::warm_start` off) by the same rule on every metric.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use phantasis_runner::planner::Workspace;
+use phantasis_runner::planner::{SolverOptions, Workspace};
 use phantasis_runner::scenario::Scenario;
 use phantasis_runner::{draw_instance, episode, metrics, model::Policy, Driver};
 use serde_json::Value;
@@ -51,6 +50,11 @@ fn moved(got: &BTreeMap<String, Value>, want: &BTreeMap<String, Value>) -> Vec<S
 }
 
 fn current() -> BTreeMap<String, Value> {
+    runs(SolverOptions::default())
+}
+
+/// The metrics of every shipped scenario at `SEED`, plans A, B and C, solved with `options`.
+fn runs(options: SolverOptions) -> BTreeMap<String, Value> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
         .expect("scenarios/")
@@ -67,7 +71,7 @@ fn current() -> BTreeMap<String, Value> {
                 &instance,
                 Driver::Planner(policy),
                 SEED,
-                &mut Workspace::default(),
+                &mut Workspace::with_options(options),
             )
             .expect("episode runs");
             let mut m = serde_json::to_value(metrics::compute(&instance, &record))
@@ -114,16 +118,17 @@ fn shipped_scenarios_match_their_recorded_metrics() {
 }
 
 #[test]
-fn record_agrees_with_the_record_before_warm_starts() {
-    let before = read_record(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/metrics_before_warm_start.json"),
-    );
+fn record_agrees_with_cold_started_solves() {
+    let cold = runs(SolverOptions {
+        warm_start: false,
+        ..SolverOptions::default()
+    });
     let recorded = read_record(&record_path());
     assert_eq!(
-        before.keys().collect::<Vec<_>>(),
+        cold.keys().collect::<Vec<_>>(),
         recorded.keys().collect::<Vec<_>>(),
         "scenario/plan set changed"
     );
-    let diffs = moved(&recorded, &before);
+    let diffs = moved(&cold, &recorded);
     assert!(diffs.is_empty(), "metrics moved:\n{}", diffs.join("\n"));
 }

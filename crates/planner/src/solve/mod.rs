@@ -31,6 +31,7 @@ mod cache;
 mod interior;
 mod options;
 mod pipeline;
+mod pool;
 mod problem;
 mod reference;
 mod risk_loop;
@@ -40,6 +41,6 @@ mod stats;
 mod workspace;
 
 pub use options::SolverOptions;
-pub use pipeline::plan;
+pub use pipeline::{plan, plan_into};
 pub use stats::{NoCertificate, SolvePath, SolveStats};
 pub use workspace::Workspace;

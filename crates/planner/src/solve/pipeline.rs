@@ -11,6 +11,7 @@ use crate::policies;
 use crate::validate::{validate, PlanError};
 
 use super::alternatives::plan_conflict;
+use super::pool::empty_result;
 use super::single::plan_policy;
 use super::stats::SolveStats;
 use super::workspace::Workspace;
@@ -47,8 +48,25 @@ pub fn plan(request: &PlanRequest, workspace: &mut Workspace) -> Result<PlanResu
             &mut stats,
         ),
     };
-    result.confirmed = policies::confirmed_ids(request);
+    result.confirmed.clear();
+    policies::confirmed_ids_into(request, &mut result.confirmed);
     workspace.stats = Some(stats);
     result.solve_time_us = u64::try_from(start.elapsed().as_micros()).unwrap_or(u64::MAX);
     Ok(result)
+}
+
+/// [`plan`] into `out`, reusing its vectors and strings: the previous result's buffers go
+/// back to the workspace and the new result is built in them. A stream of replans that are
+/// certified or holds, A, B or C, then allocates nothing after its first few
+/// (`tests/allocations.rs`); plan Z fallbacks and clarabel solves still allocate. On an
+/// error `out` holds an empty result (no branches).
+pub fn plan_into(
+    request: &PlanRequest,
+    workspace: &mut Workspace,
+    out: &mut PlanResult,
+) -> Result<(), PlanError> {
+    let previous = std::mem::replace(out, empty_result(request.policy));
+    workspace.pool.recycle(previous);
+    *out = plan(request, workspace)?;
+    Ok(())
 }

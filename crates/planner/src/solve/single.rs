@@ -5,15 +5,17 @@
 //! (or plan Z with its reason).
 
 use phantasis_model::{Maneuver, PlanRequest, PlanResult, Policy};
+use smallvec::SmallVec;
 
 use crate::active::{NoCertificate, Objective};
 use crate::conflict::Intention;
 use crate::cost::branch_cost;
-use crate::grid::{derivatives, Frame, Layout};
+use crate::grid::{derivatives_into, Frame, Layout};
 use crate::policies::{self, plan_z, Setup};
 use crate::risk;
 
 use super::interior::Interior;
+use super::pool::Pool;
 use super::risk_loop::risk_loop;
 use super::stats::{SolvePath, SolveStats};
 use super::workspace::Workspace;
@@ -126,9 +128,23 @@ fn certify(
 /// `maneuver` and `intention` are plan C's at a crossing conflict ([`policies::setup`]).
 pub(super) fn plan_policy(
     request: &PlanRequest,
+    choice: (Maneuver, Intention),
+    ws: &mut Workspace,
+    stats: &mut SolveStats,
+) -> PlanResult {
+    // The full brake's buffer is the workspace's, lent for the replan.
+    let mut brake = std::mem::take(&mut ws.brake);
+    let result = plan_setup(request, choice, ws, stats, &mut brake);
+    ws.brake = brake;
+    result
+}
+
+fn plan_setup(
+    request: &PlanRequest,
     (maneuver, intention): (Maneuver, Intention),
     ws: &mut Workspace,
     stats: &mut SolveStats,
+    brake: &mut Vec<f64>,
 ) -> PlanResult {
     let params = &request.params;
     let Some(mut setup) = policies::setup(request, maneuver, intention) else {
@@ -147,29 +163,29 @@ pub(super) fn plan_policy(
     };
     let frame = Frame::new(&request.pinned, params.ts);
     ws.problem.build(request, &setup, &reserve, layout, &frame);
-    let names: Vec<&str> = setup.branches.iter().map(|b| b.name).collect();
-    let mut brake = frame.full_brake(layout, params.a_min, setup.tail_decel);
-    let mut infeasible = ws.problem.cons.infeasibility(&brake, &names);
+    let names: SmallVec<[&'static str; 2]> = setup.branches.iter().map(|b| b.name).collect();
+    frame.full_brake(layout, params.a_min, setup.tail_decel, brake);
+    let mut infeasible = ws.problem.cons.infeasibility(brake, &names);
     if infeasible.is_some() && setup.tail_decel < -params.a_min {
         // No plan keeps the tails within b_comfort: they may brake fully.
         setup.tail_decel = -params.a_min;
         ws.problem.build(request, &setup, &reserve, layout, &frame);
-        brake = frame.full_brake(layout, params.a_min, setup.tail_decel);
-        infeasible = ws.problem.cons.infeasibility(&brake, &names);
+        frame.full_brake(layout, params.a_min, setup.tail_decel, brake);
+        infeasible = ws.problem.cons.infeasibility(brake, &names);
     }
     stats.tails_comfortable = setup.tail_decel < -params.a_min;
     let mut relaxed = 0.0;
     if let Some(reason) = infeasible {
         // Standing still, the full brake is the hold: any violation it leaves is relaxed.
-        let tol = if params.standstill_hold && frame.holds(layout, &brake) {
+        let tol = if params.standstill_hold && frame.holds(layout, brake) {
             f64::INFINITY
         } else {
             params.noise_tol
         };
         let relaxation = if tol > 0.0 {
-            ws.problem.cons.relax(&brake, tol, &names)
+            ws.problem.cons.relax(brake, tol, &names)
         } else {
-            Err(reason)
+            Err(reason.to_string())
         };
         match relaxation {
             Ok(shift) => relaxed = shift,
@@ -188,21 +204,21 @@ pub(super) fn plan_policy(
     }
     stats.rows = ws.problem.cons.rows.len();
     stats.cones = ws.problem.cons.cones.len();
-    if relaxed > 0.0 && frame.holds(layout, &brake) {
+    if relaxed > 0.0 && frame.holds(layout, brake) {
         // Standing still, the relaxed rows admit only the hold: it is the plan, unless it
         // misses a pass row (relaxation leaves pass rows alone).
-        if let Some(reason) = ws.problem.cons.violation(&brake, &names) {
+        if let Some(reason) = ws.problem.cons.violation(brake, &names) {
             return plan_z_result(request, Some(format!("infeasible: the hold {reason}")), 0);
         }
         stats.path = SolvePath::Hold;
-        let risk = risk::value(&ws.problem.risk, &brake);
+        let risk = risk::value(&ws.problem.risk, brake);
         return plan_result(
             request,
             &setup,
             (layout, &frame),
-            &brake,
-            risk,
+            (brake, risk),
             (0, relaxed),
+            &mut ws.pool,
         );
     }
     ws.problem.assemble_objective(None);
@@ -243,43 +259,46 @@ pub(super) fn plan_policy(
         request,
         &setup,
         (layout, &frame),
-        x,
-        risk,
+        (x, risk),
         (iterations, relaxed),
+        &mut ws.pool,
     )
 }
 
 /// The plan of `setup` at the point `x` (the variables of `layout` relative to `frame`):
 /// its branches and its normalized total cost (`risk`, the risk term's value at `x`,
-/// included), with its interior-point iterations and relaxation (m).
+/// included), with its interior-point iterations and relaxation (m); its vectors and
+/// strings come from `pool`.
 fn plan_result(
     request: &PlanRequest,
     setup: &Setup,
     (layout, frame): (Layout, &Frame),
-    x: &[f64],
-    risk: f64,
+    (x, risk): (&[f64], f64),
     (iterations, relaxed_m): (u32, f64),
+    pool: &mut Pool,
 ) -> PlanResult {
     let params = &request.params;
     let mut total = risk;
-    let branches = setup
-        .branches
-        .iter()
-        .enumerate()
-        .map(|(b, spec)| {
-            let d = frame.sequence(layout, b, x);
-            total += spec.weight * branch_cost(&d, params);
-            let (v, a, j) = derivatives(&d, params.ts);
-            phantasis_model::Branch {
-                name: spec.name.into(),
-                weight: spec.weight,
-                s: d.iter().map(|d| frame.origin + d).collect(),
-                v,
-                a,
-                j,
-            }
-        })
-        .collect();
+    let mut branches = pool.branches();
+    for (b, spec) in setup.branches.iter().enumerate() {
+        // The relative sequence first, in what becomes the branch's positions.
+        let mut s = pool.numbers();
+        frame.sequence_into(layout, b, x, &mut s);
+        total += spec.weight * branch_cost(&s, params);
+        let (mut v, mut a, mut j) = (pool.numbers(), pool.numbers(), pool.numbers());
+        derivatives_into(&s, params.ts, (&mut v, &mut a, &mut j));
+        for d in &mut s {
+            *d += frame.origin;
+        }
+        branches.push(phantasis_model::Branch {
+            name: pool.word(spec.name),
+            weight: spec.weight,
+            s,
+            v,
+            a,
+            j,
+        });
+    }
     let maneuver = match setup.branches.as_slice() {
         _ if setup.conflict.is_none() => None,
         [only] => only.maneuver,
@@ -288,10 +307,10 @@ fn plan_result(
     PlanResult {
         policy: request.policy,
         fallback: None,
-        status: "solved".into(),
+        status: pool.word("solved"),
         iterations,
         weights: setup.weights,
-        confirmed: Vec::new(),
+        confirmed: pool.ids(),
         relaxed_m,
         maneuver,
         cost: total,

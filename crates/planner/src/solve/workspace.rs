@@ -5,6 +5,7 @@ use crate::active::ActiveSet;
 
 use super::cache::SolverCache;
 use super::options::SolverOptions;
+use super::pool::Pool;
 use super::problem::Problem;
 use super::reference::Reference;
 use super::stats::SolveStats;
@@ -31,6 +32,8 @@ pub struct Workspace {
     pub(super) stats: Option<SolveStats>,
     /// The shared points of the last certified plan (absolute), for the warm start.
     pub(super) shared: Vec<f64>,
+    pub(super) brake: Vec<f64>,
+    pub(super) pool: Pool,
 }
 
 // A workspace moves to the thread that runs an episode.
