@@ -187,7 +187,8 @@ pub struct Scalars {
 pub enum PlanReason {
     /// The requested policy's problem was solved.
     Solved,
-    /// Solved after relaxing a row by at most the planner's noise tolerance.
+    /// Solved after relaxing a row by at most the planner's noise tolerance, or the hold of a
+    /// standing ego whose rows were relaxed to it (the standstill hold).
     Relaxed,
     /// Plan Z: the pins are inside an object's stopping distance, or even a full brake
     /// violates a row beyond the noise tolerance.

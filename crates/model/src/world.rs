@@ -208,7 +208,7 @@ impl Default for TrackerSettings {
             prediction: PredictionModel::Significant,
             motion_z: 3.0,
             speed_std_mps: 0.5,
-            presence_z: 1.0,
+            presence_z: 0.5,
             publish_hits: 2,
             publish_cycles: 3,
             delete_misses: 5,

@@ -93,8 +93,12 @@
 //! convexification), `active` (the certified active-set solve), `solve` (one replan in
 //! stages, a file each: problem assembly, the reference solve, screening, clarabel and its
 //! solver cache, the risk term's sequential convex loop, the workspace, one setup's solve with
-//! the feasibility checks and the fallback rules, plan C's maneuvers at a conflict, and the
-//! entry) and `validate` (the request).
+//! the feasibility checks and the fallback rules, plan C's maneuvers at a conflict, the pool
+//! of result buffers, and the entry) and `validate` (the request).
+//!
+//! [`plan_into`] answers into a result it reuses: a stream of certified replans (and holds)
+//! then allocates nothing after its first few, for A, B and C (`tests/allocations.rs`
+//! counts them with dhat); [`plan`] returns a new result each time.
 //!
 //! [`Workspace::last_stats`] tells which stage decided the last plan and how much each did
 //! ([`SolveStats`]). [`SolverOptions`] switch stages off (the full-brake check, the

@@ -290,8 +290,14 @@ fn plan_reasons_follow_the_planner_outcome() {
     let near = plan(&request(10.0, 3.0), &mut ws);
     assert!(near.fallback.is_some());
     assert_eq!(plan_reason(&near, pin).as_str(), "infeasible");
-    // Standing still 0.5 m behind it (inside d0 = 2 m): plan Z while the pins stand still.
+    // Standing still 0.5 m behind it (inside d0 = 2 m): the hold, its rows relaxed to it;
+    // without the standstill hold, plan Z while the pins stand still.
     let standing = plan(&request(0.0, 0.5), &mut ws);
+    assert!(standing.fallback.is_none());
+    assert_eq!(plan_reason(&standing, pin).as_str(), "relaxed");
+    let mut no_hold = request(0.0, 0.5);
+    no_hold.params.standstill_hold = false;
+    let standing = plan(&no_hold, &mut ws);
     assert!(standing.fallback.is_some());
     assert_eq!(plan_reason(&standing, pin).as_str(), "standstill");
     // The solver's reasons (no request here makes clarabel fail on purpose): by their text.

@@ -494,9 +494,13 @@ fn lateral_motion_moves_into_the_lane_only_when_significant() {
     let present = e.present.unwrap();
     assert!(present[46..].iter().all(|&p| p) && present[..45].iter().all(|&p| !p));
     // 1 m/s toward the lane is significant. Present where |d| <= 2.75 m plus the lateral
-    // margin presence_z · σ_d = 1 · 0.3 m: from t = 0.15 s, i = 2 (d = -3.0 m); without the
-    // margin from t = 0.45 s, i = 5 (d = -2.7 m).
-    let o = only(predict(van(1.0), &TrackerSettings::default()));
+    // margin presence_z · σ_d, with presence_z = 1: 0.3 m, from t = 0.15 s, i = 2
+    // (d = -3.0 m); without the margin from t = 0.45 s, i = 5 (d = -2.7 m).
+    let one_std = TrackerSettings {
+        presence_z: 1.0,
+        ..TrackerSettings::default()
+    };
+    let o = only(predict(van(1.0), &one_std));
     let want: Vec<bool> = (0..60).map(|i| i >= 2).collect();
     assert_eq!(o.present, Some(want));
     let mean_only = TrackerSettings {

@@ -120,7 +120,8 @@ pub fn busy_sensor() -> SensorSettings {
 
 /// `settings` with the tracker and prediction from before the interacting multiple model,
 /// the significance test and the publication rule: one constant-velocity filter, every
-/// speed extrapolated, every track published at its birth and deleted by existence alone.
+/// speed extrapolated, every track published at its birth and deleted by existence alone,
+/// present on the path by its lateral mean alone.
 pub fn previous(settings: TrackerSettings) -> TrackerSettings {
     TrackerSettings {
         motion_model: MotionModel::Cv,
@@ -128,6 +129,7 @@ pub fn previous(settings: TrackerSettings) -> TrackerSettings {
         publish_hits: 1,
         publish_cycles: 1,
         delete_misses: 0,
+        presence_z: 0.0,
         ..settings
     }
 }
