@@ -22,7 +22,7 @@
 //! present_i = |d_i| <= lane_width / 2 + h_d + presence_z · σ_d
 //! ```
 //!
-//! `presence_z` (default 1) counts an object whose lateral estimate lies just outside the
+//! `presence_z` (default 0.5) counts an object whose lateral estimate lies just outside the
 //! lane, within its own uncertainty of the edge, as on the path: a pedestrian measured at
 //! the kerb with noise is not left out of the planner's rows by its mean.
 //!

@@ -8,8 +8,10 @@
 //! independent Bernoulli samples of "a cycle in which the prediction fails" and a binomial
 //! bound applies. With 1000 runs, at most 2 failures: if failures occurred in 1 % of the
 //! cycles, 2 or fewer in 1000 samples would have probability 0.3 % (Poisson(10)). Measured
-//! with the default tracker and prediction: 0 failures in each test; with the previous ones:
-//! 1000 of 1000 (the stopped car), 409 and 390 of 1000 (the van at 3.1 and 3.2 m).
+//! with the default tracker and prediction: 0 failures for the stopped car, 2 and 0 for the
+//! van at 3.1 and 3.2 m (the lateral presence margin, half a std, lists it now and then;
+//! 0 and 0 without it, 13 and 1 with a whole std); with the previous ones: 1000 of 1000,
+//! 409 and 390 of 1000.
 
 mod common;
 
