@@ -10,8 +10,10 @@
 //! and every cell sees the same seeds, so plans and cells are compared on common random
 //! numbers.
 //!
-//! Memory stays flat in the number of runs: an episode's frames live only while its metrics
-//! are computed; the batch keeps one [`RunRow`] per run.
+//! Memory: an episode's frames live only while its metrics are computed; the batch keeps one
+//! [`RunRow`] per run (its metrics and draws), so it grows linearly with the runs, about
+//! 2.4 KB per row (`phantasis mc` of the eight shipped scenarios at `--threads 1`: peak RSS
+//! 17.5 MB at 100 runs, 69.8 MB at 1000).
 //!
 //! Robustness: the per-run function is a parameter of [`run_batch`] (the command line passes
 //! [`simulate`]); a run that returns an error or panics becomes a failed row with its seed
