@@ -36,11 +36,10 @@ use phantasis_model::{
     Branch, CrossingConflict, DetectorRates, Maneuver, ObjectKind, ObjectPrediction, PlanRequest,
     PlannerParams, Policy, Weighting, Weights,
 };
+use smallvec::{smallvec, SmallVec};
 
 use crate::conflict::{clear_s, stop_s, Deadline, Intention, Occupancy};
 use crate::grid::derivatives;
-
-use smallvec::{smallvec, SmallVec};
 
 /// A short list of object indices (or one number per object): inline up to 8 entries, so
 /// that a replan's setup allocates nothing for the object lists of an ordinary scene.
