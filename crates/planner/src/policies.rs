@@ -236,16 +236,16 @@ pub(crate) fn is_confirmed(request: &PlanRequest, k: usize) -> bool {
             || (o.existence >= p.p_release && request.confirmed.contains(&o.id)))
 }
 
-/// The ids of the tracked objects a request treats as confirmed, ascending, appended to
-/// `ids`.
+/// The ids of the tracked objects a request treats as confirmed, ascending, into `ids`
+/// (cleared first; no allocation when its capacity suffices).
 pub(crate) fn confirmed_ids_into(request: &PlanRequest, ids: &mut Vec<u64>) {
-    let from = ids.len();
+    ids.clear();
     ids.extend(
         (0..request.objects.len())
             .filter(|&k| is_confirmed(request, k))
             .map(|k| request.objects[k].id),
     );
-    ids[from..].sort_unstable();
+    ids.sort_unstable();
 }
 
 /// The lower bound `mean_i - k·std_i` (m, absolute).

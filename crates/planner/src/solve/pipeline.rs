@@ -48,7 +48,6 @@ pub fn plan(request: &PlanRequest, workspace: &mut Workspace) -> Result<PlanResu
             &mut stats,
         ),
     };
-    result.confirmed.clear();
     policies::confirmed_ids_into(request, &mut result.confirmed);
     workspace.stats = Some(stats);
     result.solve_time_us = u64::try_from(start.elapsed().as_micros()).unwrap_or(u64::MAX);

@@ -175,9 +175,12 @@ fn plan_setup(
     }
     stats.tails_comfortable = setup.tail_decel < -params.a_min;
     let mut relaxed = 0.0;
+    // Whether the pins stand still, so that the full brake is the hold (asked only of an
+    // infeasible problem: nothing else is relaxed).
+    let standing = infeasible.is_some() && frame.holds(layout, brake);
     if let Some(reason) = infeasible {
-        // Standing still, the full brake is the hold: any violation it leaves is relaxed.
-        let tol = if params.standstill_hold && frame.holds(layout, brake) {
+        // Standing still, any violation the hold leaves is relaxed (`standstill_hold`).
+        let tol = if params.standstill_hold && standing {
             f64::INFINITY
         } else {
             params.noise_tol
@@ -204,7 +207,7 @@ fn plan_setup(
     }
     stats.rows = ws.problem.cons.rows.len();
     stats.cones = ws.problem.cons.cones.len();
-    if relaxed > 0.0 && frame.holds(layout, brake) {
+    if relaxed > 0.0 && standing {
         // Standing still, the relaxed rows admit only the hold: it is the plan, unless it
         // misses a pass row (relaxation leaves pass rows alone).
         if let Some(reason) = ws.problem.cons.violation(brake, &names) {
