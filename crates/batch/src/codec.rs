@@ -34,6 +34,7 @@ use phantasis_runner::replan_times::{PathCounts, ReplanTimes};
 use serde::{Deserialize, Serialize, Serializer};
 
 use crate::error::BatchError;
+use crate::files::write_atomic_with;
 use crate::format::{fmt_f64, fmt_opt};
 use crate::metric::{Access, Metric};
 use crate::row::{Outcome, RunRow};
@@ -275,17 +276,37 @@ pub fn csv_bytes<T: Serialize, C: AsRef<[u8]>>(
     columns: &[C],
     records: impl IntoIterator<Item = T>,
 ) -> Result<Vec<u8>, BatchError> {
+    let mut bytes = Vec::new();
+    csv_into(&mut bytes, path, columns, records)?;
+    Ok(bytes)
+}
+
+/// Writes the CSV file `path` of a header of `columns` and `records`, streamed through the
+/// atomic write ([`write_atomic_with`]): a batch's row files are never held in memory whole.
+pub fn write_csv<T: Serialize, C: AsRef<[u8]>>(
+    path: &Path,
+    columns: &[C],
+    records: impl IntoIterator<Item = T>,
+) -> Result<(), BatchError> {
+    write_atomic_with(path, |w| csv_into(w, path, columns, records))
+}
+
+/// The CSV text of a header of `columns` and `records` into `out`.
+fn csv_into<T: Serialize, C: AsRef<[u8]>, W: std::io::Write>(
+    out: W,
+    path: &Path,
+    columns: &[C],
+    records: impl IntoIterator<Item = T>,
+) -> Result<(), BatchError> {
     let csv_error = |e: csv::Error| BatchError::io(path, std::io::Error::other(e.to_string()));
     let mut writer = csv::WriterBuilder::new()
         .has_headers(false)
-        .from_writer(Vec::new());
+        .from_writer(out);
     writer.write_record(columns).map_err(csv_error)?;
     for record in records {
         writer.serialize(record).map_err(csv_error)?;
     }
-    writer
-        .into_inner()
-        .map_err(|e| BatchError::io(path, std::io::Error::other(e.to_string())))
+    writer.flush().map_err(|e| BatchError::io(path, e))
 }
 
 /// The text of one row's fields, by column name, as read from a CSV record with its header.

@@ -4,16 +4,17 @@
 //! Determinism is the design constraint. Run `i` of scenario `s` has the seed
 //! `run_seed(base, s, i)` whatever the thread count, the order of the scenario arguments or
 //! the cell: scenarios are sorted by name, jobs are enumerated in a fixed order (cell, then
-//! scenario, run index and plan), each worker keeps its own planner [`Workspace`] (scratch
-//! only: a reused workspace gives the same plan as a fresh one), and results are collected in
-//! job order and sorted before anything is summed. All plans of one run index share its seed
-//! and every cell sees the same seeds, so plans and cells are compared on common random
-//! numbers.
+//! scenario, run index and plan), each worker thread keeps one planner [`Workspace`] for the
+//! whole batch (scratch only: a reused workspace gives the same plan as a fresh one), and
+//! results are collected in job order and sorted before anything is summed. All plans of one
+//! run index share its seed and every cell sees the same seeds, so plans and cells are
+//! compared on common random numbers.
 //!
 //! Memory: an episode's frames live only while its metrics are computed; the batch keeps one
-//! [`RunRow`] per run (its metrics and draws), so it grows linearly with the runs, about
-//! 2.4 KB per row (`phantasis mc` of the eight shipped scenarios at `--threads 1`: peak RSS
-//! 17.5 MB at 100 runs, 69.8 MB at 1000).
+//! [`RunRow`] per run (its metrics, draws and replan-time histogram), collected in job order
+//! straight into one vector, so it grows linearly with the runs: about 0.9 KB per row
+//! (`phantasis mc` of the eight shipped scenarios at `--threads 1`: peak RSS 15.5 MB at 100
+//! runs, 22.4 MB at 400, 35.4 MB at 1000). The row files stream to disk.
 //!
 //! Robustness: the per-run function is a parameter of [`run_batch`] (the command line passes
 //! [`simulate`]); a run that returns an error or panics becomes a failed row with its seed
@@ -29,6 +30,7 @@
 use std::collections::BTreeSet;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Mutex, TryLockError};
 
 use phantasis_model::Policy;
 use phantasis_planner::Workspace;
@@ -131,17 +133,35 @@ where
                 format!("cannot start {} threads: {e}", settings.threads()),
             )
         })?;
-    let results: Vec<Option<RunRow>> = pool.install(|| {
+    // Every job gives a row; a job skipped by the stop flag or a broken sink gives an empty
+    // one and leaves its flag down. Rows are collected in job order straight into one vector
+    // (no second copy of the batch), then split by cell: cells are contiguous in job order.
+    let ran: Vec<AtomicBool> = jobs.iter().map(|_| AtomicBool::new(false)).collect();
+    // One workspace per worker thread for the whole batch (rayon's `map_init` would start a
+    // new one at every split of the job list, and with it cold buffers and no warm start).
+    let workspaces: Vec<Mutex<Workspace>> = (0..pool.current_num_threads())
+        .map(|_| Mutex::new(Workspace::new()))
+        .collect();
+    let mut rows: Vec<RunRow> = pool.install(|| {
         jobs.par_iter()
-            .map_init(Workspace::new, |workspace, job| {
+            .zip(&ran)
+            .map(|(job, ran)| {
                 if stop.load(Ordering::Relaxed) || sinks.iter().any(|s| s.broken()) {
-                    return None;
+                    return RunRow::skipped(job.plan);
                 }
-                let row = run_one(job, workspace, &run);
+                let thread = rayon::current_thread_index().unwrap_or(0);
+                let row = match workspaces[thread % workspaces.len()].try_lock() {
+                    Ok(mut workspace) => run_one(job, &mut workspace, &run),
+                    Err(TryLockError::Poisoned(held)) => run_one(job, &mut held.into_inner(), &run),
+                    // Only a per-run function that waits on the pool itself could meet its
+                    // thread's workspace in use: it gets a fresh one.
+                    Err(TryLockError::WouldBlock) => run_one(job, &mut Workspace::new(), &run),
+                };
                 for sink in sinks {
                     sink.finished(job.cell, &row);
                 }
-                Some(row)
+                ran.store(true, Ordering::Relaxed);
+                row
             })
             .collect()
     });
@@ -151,26 +171,38 @@ where
         finished = finished.and(result);
     }
     finished?;
-    let mut cells: Vec<(Vec<RunRow>, u64, bool)> = vec![(Vec::new(), 0, false); work.cells()];
+    let mut planned = vec![0_u64; work.cells()];
     for job in &all {
-        cells[job.cell].1 += 1;
+        planned[job.cell] += 1;
     }
-    for (cell, row) in selection.recorded {
-        if let Some(c) = cells.get_mut(cell) {
-            c.0.push(row);
+    let mut kept = vec![0_usize; work.cells()];
+    let mut interrupted = vec![false; work.cells()];
+    for (job, ran) in jobs.iter().zip(&ran) {
+        if ran.load(Ordering::Relaxed) {
+            kept[job.cell] += 1;
+        } else {
+            interrupted[job.cell] = true;
         }
     }
-    for (job, result) in jobs.iter().zip(results) {
-        let c = &mut cells[job.cell];
-        match result {
-            Some(row) => c.0.push(row),
-            None => c.2 = true,
+    let mut flags = ran.iter();
+    rows.retain(|_| flags.next().is_some_and(|f| f.load(Ordering::Relaxed)));
+    let mut cells: Vec<Vec<RunRow>> = Vec::with_capacity(work.cells());
+    for &n in kept.iter().skip(1).rev() {
+        cells.push(rows.split_off(rows.len() - n));
+        rows.shrink_to_fit();
+    }
+    cells.push(rows);
+    cells.reverse();
+    for (cell, row) in selection.recorded {
+        if let Some(c) = cells.get_mut(cell) {
+            c.push(row);
         }
     }
     let draws = work.draws();
     Ok(cells
         .into_iter()
-        .map(|(rows, planned, interrupted)| {
+        .zip(planned.into_iter().zip(interrupted))
+        .map(|(rows, (planned, interrupted))| {
             Batch::new(
                 settings.clone(),
                 work.scenarios.infos().to_vec(),

@@ -11,7 +11,7 @@
 //! markdown, the figures, the sweep estimates and the regression gate all read.
 //!
 //! Determinism: a run's seed is a function of (base seed, scenario name, run index), every
-//! worker has its own planner workspace, and rows are sorted before anything is summed or
+//! worker thread has its own planner workspace, and rows are sorted before anything is summed or
 //! written, so the same command gives byte-identical files (all but the wall-clock
 //! `timing.csv` and `replans.csv`) on any thread count, after a resume, and from the merge of its shards.
 //!

@@ -125,32 +125,25 @@ pub fn write_sweep(sweep: &Sweep, out: &Path) -> Result<Vec<PathBuf>, BatchError
         })
         .collect();
     let page = sweep_page(sweep, &svgs, &String::from_utf8_lossy(&files[0].1));
-    files.push(sweep_runs_csv(sweep, out)?);
-    files.push((out.join(REPORT_FILE), page.into_bytes()));
+    // Refused before anything is written.
+    let runs = out.join("runs.csv");
+    let cells = cell_flags(sweep, &runs)?;
     let mut written = Vec::new();
     for (path, bytes) in files {
         write_atomic(&path, &bytes)?;
         written.push(path);
     }
+    write_sweep_runs_csv(sweep, &runs, &cells)?;
+    written.push(runs);
+    let report = out.join(REPORT_FILE);
+    write_atomic(&report, page.as_bytes())?;
+    written.push(report);
     Ok(written)
 }
 
-/// `runs.csv` of a sweep: every run of every cell, cell by cell in grid order, with the
-/// cell's values and the `--set` flags that reproduce it.
-fn sweep_runs_csv(sweep: &Sweep, out: &Path) -> Result<(PathBuf, Vec<u8>), BatchError> {
-    let path = out.join("runs.csv");
-    let schema = Schema {
-        draws: sweep
-            .batches
-            .first()
-            .map_or(Vec::new(), |b| b.draws.clone()),
-        axes: sweep
-            .grid
-            .axes()
-            .iter()
-            .map(|a| a.path().to_string())
-            .collect(),
-    };
+/// Each cell's values as shown and the `--set` flags that reproduce it, in grid order (the
+/// error names `path`, the file they are for).
+fn cell_flags(sweep: &Sweep, path: &Path) -> Result<Vec<(Vec<String>, String)>, BatchError> {
     let refused = |m: String| BatchError::Refused(format!("{}: {m}", path.display()));
     let set: Vec<Override> = sweep
         .scenario
@@ -166,21 +159,47 @@ fn sweep_runs_csv(sweep: &Sweep, out: &Path) -> Result<(PathBuf, Vec<u8>), Batch
             .map_err(|p| refused(p.to_string()))?;
         cells.push((sweep.grid.shown(c), set_flags(&assignments)));
     }
-    let lines = sweep.batches.iter().zip(&cells).enumerate().flat_map(
-        |(cell, (batch, (values, flags)))| {
-            let schema = &schema;
-            batch.rows.iter().map(move |row| Line {
-                layout: Layout::SweepRuns,
-                schema,
-                cell,
-                values,
-                set: flags,
-                row,
-            })
-        },
-    );
-    let bytes = codec::csv_bytes(&path, &codec::columns(Layout::SweepRuns, &schema), lines)?;
-    Ok((path, bytes))
+    Ok(cells)
+}
+
+/// Writes `runs.csv` of a sweep to `path`: every run of every cell, cell by cell in grid
+/// order, with the cell's values and the `--set` flags that reproduce it (`cells`, from
+/// [`cell_flags`]).
+fn write_sweep_runs_csv(
+    sweep: &Sweep,
+    path: &Path,
+    cells: &[(Vec<String>, String)],
+) -> Result<(), BatchError> {
+    let schema = Schema {
+        draws: sweep
+            .batches
+            .first()
+            .map_or(Vec::new(), |b| b.draws.clone()),
+        axes: sweep
+            .grid
+            .axes()
+            .iter()
+            .map(|a| a.path().to_string())
+            .collect(),
+    };
+    let lines =
+        sweep
+            .batches
+            .iter()
+            .zip(cells)
+            .enumerate()
+            .flat_map(|(cell, (batch, (values, flags)))| {
+                let schema = &schema;
+                batch.rows.iter().map(move |row| Line {
+                    layout: Layout::SweepRuns,
+                    schema,
+                    cell,
+                    values,
+                    set: flags,
+                    row,
+                })
+            });
+    codec::write_csv(path, &codec::columns(Layout::SweepRuns, &schema), lines)
 }
 
 /// Writes the per-run rows of a sweep shard (`sweep_runs.csv`, cell by cell in grid order).
@@ -202,7 +221,6 @@ pub fn write_sweep_runs(batches: &[Batch], dir: &Path) -> Result<PathBuf, BatchE
             row,
         })
     });
-    let bytes = codec::csv_bytes(&path, &codec::columns(Layout::Journal, &schema), rows)?;
-    write_atomic(&path, &bytes)?;
+    codec::write_csv(&path, &codec::columns(Layout::Journal, &schema), rows)?;
     Ok(path)
 }

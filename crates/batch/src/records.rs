@@ -143,7 +143,7 @@ use phantasis_runner::metrics::Metrics;
 use phantasis_scenario::set_flags;
 use serde_json::Value;
 
-use crate::codec::{columns, csv_bytes, Layout, Line, Schema, TimingLine, TIMING_COLUMNS};
+use crate::codec::{columns, write_csv, Layout, Line, Schema, TimingLine, TIMING_COLUMNS};
 use crate::error::BatchError;
 use crate::files::write_atomic;
 use crate::metric::{Access, Metric};
@@ -183,13 +183,10 @@ pub fn write_records(
             .map_or("", |(_, f)| f.as_str()),
         row,
     });
-    write_atomic(
-        &runs,
-        &csv_bytes(&runs, &columns(Layout::Runs, &schema), lines)?,
-    )?;
+    write_csv(&runs, &columns(Layout::Runs, &schema), lines)?;
     let timing = out.join("timing.csv");
     let times = batch.rows.iter().map(TimingLine::of);
-    write_atomic(&timing, &csv_bytes(&timing, &TIMING_COLUMNS, times)?)?;
+    write_csv(&timing, &TIMING_COLUMNS, times)?;
     let replans = write_replans(batch, out)?;
     let json_path = out.join("summary.json");
     let mut json = serde_json::to_string_pretty(summary)

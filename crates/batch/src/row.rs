@@ -44,6 +44,19 @@ pub struct RunRow {
 }
 
 impl RunRow {
+    /// The empty row of a run that was not run (its place in the engine's job order).
+    pub(crate) fn skipped(plan: Policy) -> RunRow {
+        RunRow {
+            scenario: String::new(),
+            plan,
+            run_index: 0,
+            seed: 0,
+            suspect_real: None,
+            drawn: Vec::new(),
+            outcome: Outcome::Failed(String::new()),
+        }
+    }
+
     /// The metrics of a run that finished.
     pub fn metrics(&self) -> Option<&Metrics> {
         match &self.outcome {

@@ -10,6 +10,8 @@ use std::path::{Path, PathBuf};
 use phantasis_model::Policy;
 use phantasis_runner::metrics::Metrics;
 use phantasis_runner::replay_mcap;
+use phantasis_scenario::Scenario;
+use rayon::prelude::*;
 
 use crate::error::BatchError;
 use crate::row::{Batch, RunRow, ScenarioSet};
@@ -50,28 +52,39 @@ pub fn log_name(row: &RunRow) -> String {
 
 /// Replays the worst runs of `batch` ([`logged_runs`]) and writes their MCAP logs into `dir`,
 /// their metadata naming the program's `version`; returns the files written, in scenario,
-/// plan, rank order.
+/// plan, rank order. The replays run on the batch's `--threads` workers (each log is its
+/// own file, the same bytes whatever the thread count); the first error in that order is
+/// returned.
 pub fn write_worst_logs(
     batch: &Batch,
     scenarios: &ScenarioSet,
     dir: &Path,
     version: &str,
 ) -> Result<Vec<PathBuf>, BatchError> {
-    let mut written = Vec::new();
-    for row in logged_runs(batch) {
-        let Some(scenario) = scenarios.find(&row.scenario) else {
-            continue;
-        };
-        let path = dir.join(log_name(row));
-        let log = replay_mcap(scenario, row.plan, row.seed, version, &path).map_err(|source| {
-            BatchError::Log {
-                scenario: row.scenario.clone(),
-                plan: row.plan,
-                seed: row.seed,
-                source,
-            }
+    let runs: Vec<(&RunRow, &Scenario)> = logged_runs(batch)
+        .filter_map(|row| scenarios.find(&row.scenario).map(|s| (row, s)))
+        .collect();
+    let threads = batch.settings.threads();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| {
+            BatchError::setting("--threads", format!("cannot start {threads} threads: {e}"))
         })?;
-        written.push(log);
-    }
-    Ok(written)
+    let logs: Vec<Result<PathBuf, BatchError>> = pool.install(|| {
+        runs.par_iter()
+            .map(|&(row, scenario)| {
+                let path = dir.join(log_name(row));
+                replay_mcap(scenario, row.plan, row.seed, version, &path).map_err(|source| {
+                    BatchError::Log {
+                        scenario: row.scenario.clone(),
+                        plan: row.plan,
+                        seed: row.seed,
+                        source,
+                    }
+                })
+            })
+            .collect()
+    });
+    logs.into_iter().collect()
 }

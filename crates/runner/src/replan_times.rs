@@ -24,6 +24,9 @@ const OCTAVES: usize = 22;
 /// Number of bins: the exact ones, four per octave, and one for 2²⁴ µs and longer.
 pub const BINS: usize = EXACT_US as usize + 4 * OCTAVES + 1;
 
+// A histogram names its bins by `u8`.
+const _: () = assert!(BINS <= 256);
+
 /// The bin of a solve time of `us` µs.
 pub fn bin_of(us: u64) -> usize {
     if us < EXACT_US {
@@ -95,22 +98,13 @@ impl PathCounts {
 }
 
 /// The solve-time histogram, largest time and path counts of a set of replans (`Default`:
-/// no replan).
-#[derive(Debug, Clone, PartialEq, Eq)]
+/// no replan). The histogram keeps its filled bins only, `(bin, count)` sorted by bin: a run
+/// fills a handful of the [`BINS`], and a batch keeps one histogram per run.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct ReplanTimes {
-    counts: [u64; BINS],
+    counts: Vec<(u8, u64)>,
     max_us: u64,
     paths: PathCounts,
-}
-
-impl Default for ReplanTimes {
-    fn default() -> ReplanTimes {
-        ReplanTimes {
-            counts: [0; BINS],
-            max_us: 0,
-            paths: PathCounts::default(),
-        }
-    }
 }
 
 impl ReplanTimes {
@@ -120,6 +114,7 @@ impl ReplanTimes {
         for p in plans {
             times.add(p.result.solve_time_us, p.solve.path);
         }
+        times.counts.shrink_to_fit();
         times
     }
 
@@ -142,19 +137,18 @@ impl ReplanTimes {
             if bin_lower_us(bin) != lower {
                 return Err(format!("{lower} µs is not the lower edge of a bin"));
             }
-            if times.counts[bin] != 0 || count == 0 {
+            if count == 0 || !times.count_in(bin, count, true) {
                 return Err(format!("bin {lower} µs given twice or empty"));
             }
-            times.counts[bin] = count;
         }
-        let total: u64 = times.counts.iter().sum();
+        let total: u64 = times.counts.iter().map(|&(_, n)| n).sum();
         if total != paths.total() {
             return Err(format!(
                 "{total} replans in the bins, {} by path",
                 paths.total()
             ));
         }
-        let last = times.counts.iter().rposition(|&c| c > 0);
+        let last = times.counts.last().map(|&(b, _)| usize::from(b));
         if last.map_or(max_us != 0, |b| bin_of(max_us) != b) {
             return Err(format!("largest time {max_us} µs is not in the last bin"));
         }
@@ -163,18 +157,35 @@ impl ReplanTimes {
 
     /// Counts one replan of `us` µs decided by `path`.
     pub fn add(&mut self, us: u64, path: SolvePath) {
-        self.counts[bin_of(us)] += 1;
+        self.count_in(bin_of(us), 1, false);
         self.max_us = self.max_us.max(us);
         self.paths.add(path);
     }
 
     /// Adds the replans of `other`.
     pub fn merge(&mut self, other: &ReplanTimes) {
-        for (c, o) in self.counts.iter_mut().zip(other.counts) {
-            *c += o;
+        for &(bin, n) in &other.counts {
+            self.count_in(usize::from(bin), n, false);
         }
         self.max_us = self.max_us.max(other.max_us);
         self.paths.merge(&other.paths);
+    }
+
+    /// Adds `n` replans to bin `bin` (one of [`BINS`]); false, with nothing added, when
+    /// `new_only` and the bin is filled already.
+    fn count_in(&mut self, bin: usize, n: u64, new_only: bool) -> bool {
+        let bin = bin.min(BINS - 1) as u8;
+        match self.counts.binary_search_by_key(&bin, |&(b, _)| b) {
+            Ok(_) if new_only => false,
+            Ok(at) => {
+                self.counts[at].1 += n;
+                true
+            }
+            Err(at) => {
+                self.counts.insert(at, (bin, n));
+                true
+            }
+        }
     }
 
     /// Replans counted.
@@ -194,9 +205,9 @@ impl ReplanTimes {
 
     /// The filled bins, `(lower edge µs, count)`, in order of time.
     pub fn bins(&self) -> impl Iterator<Item = (u64, u64)> + '_ {
-        (0..BINS)
-            .filter(|&b| self.counts[b] > 0)
-            .map(|b| (bin_lower_us(b), self.counts[b]))
+        self.counts
+            .iter()
+            .map(|&(b, n)| (bin_lower_us(usize::from(b)), n))
     }
 
     /// The `q`-quantile (0 < q ≤ 1) of the solve times, µs: the upper edge of the bin that
@@ -209,11 +220,11 @@ impl ReplanTimes {
         }
         let rank = ((q * n as f64).ceil() as u64).clamp(1, n);
         let mut seen = 0;
-        let bin = self.counts.iter().position(|&c| {
+        let &(bin, _) = self.counts.iter().find(|&&(_, c)| {
             seen += c;
             seen >= rank
         })?;
-        Some(bin_upper_us(bin).min(self.max_us))
+        Some(bin_upper_us(usize::from(bin)).min(self.max_us))
     }
 }
 
@@ -237,6 +248,62 @@ mod tests {
         for bin in EXACT_US as usize..BINS - 1 {
             let (lo, hi) = (bin_lower_us(bin), bin_upper_us(bin) + 1);
             assert!(hi * 4 <= lo * 5, "bin {bin}: {lo}..{hi}");
+        }
+    }
+
+    #[test]
+    fn sparse_bins_count_as_a_dense_array_would() {
+        // Times spread over many octaves, added one by one to one histogram and in three
+        // parts merged: both equal a dense count per bin, and in order of time.
+        let times: Vec<u64> = (0..3000_u64).map(|k| (k * k * 7919) % 70_000).collect();
+        let mut dense = [0_u64; BINS];
+        let mut whole = ReplanTimes::default();
+        let mut parts = [
+            ReplanTimes::default(),
+            ReplanTimes::default(),
+            ReplanTimes::default(),
+        ];
+        for (k, &us) in times.iter().enumerate() {
+            dense[bin_of(us)] += 1;
+            whole.add(us, SolvePath::Certificate);
+            parts[k % 3].add(us, SolvePath::Certificate);
+        }
+        let mut merged = ReplanTimes::default();
+        for p in &parts {
+            merged.merge(p);
+        }
+        assert_eq!(merged, whole);
+        let expect: Vec<(u64, u64)> = (0..BINS)
+            .filter(|&b| dense[b] > 0)
+            .map(|b| (bin_lower_us(b), dense[b]))
+            .collect();
+        assert_eq!(whole.bins().collect::<Vec<_>>(), expect);
+        assert_eq!(whole.max_us(), *times.iter().max().expect("times"));
+        let back = ReplanTimes::from_parts(&expect, whole.max_us(), whole.paths());
+        assert_eq!(back, Ok(whole));
+    }
+
+    #[test]
+    fn a_histogram_read_back_must_fit() {
+        let paths = PathCounts {
+            certificate: 3,
+            ..PathCounts::default()
+        };
+        let read = |bins: &[(u64, u64)], max| ReplanTimes::from_parts(bins, max, paths);
+        assert!(read(&[(10, 1), (12, 2)], 13).is_ok());
+        for (bins, max, why) in [
+            (&[(10, 1), (10, 2)][..], 11, "given twice"),
+            (&[(10, 3), (12, 0)][..], 11, "given twice or empty"),
+            (&[(11, 1), (12, 2)][..], 13, "not the lower edge"),
+            (
+                &[(10, 1), (12, 1)][..],
+                13,
+                "2 replans in the bins, 3 by path",
+            ),
+            (&[(10, 1), (12, 2)][..], 20, "not in the last bin"),
+        ] {
+            let e = read(bins, max).expect_err(why);
+            assert!(e.contains(why), "{e}");
         }
     }
 }
