@@ -212,6 +212,12 @@ impl Sparse {
     }
 }
 
+/// `Σ a_c v_c` over the terms of `lin` (its variable part at `v`): the same number as
+/// [`Sparse::dot`] of [`Sparse::of`] `lin`, whose columns are distinct, without the copy.
+fn terms_dot(lin: &Lin, v: &[f64]) -> f64 {
+    lin.terms().map(|(c, a)| a * v[c]).sum()
+}
+
 /// `G(x) = u² + w² - t²` of a cone and its scale `t² + u² + w²`.
 fn cone_value(parts: &[Lin; 3], x: &[f64]) -> (f64, f64) {
     let [t, u, w] = parts.map(|p| p.eval(x));
@@ -511,14 +517,12 @@ impl ActiveSet {
                 let slot = self.gradient_slot(p, r, &cons.rows[r].lin, nvar);
                 let k = self.lead.len();
                 let st = self.stride;
-                let e = Sparse::of(&cons.rows[r].lin);
                 // The new row of S: e_jᵀ P⁻¹ e_r for the working rows j, and its diagonal.
                 let z = &self.cache[slot * nvar..(slot + 1) * nvar];
-                let diag = e.dot(z);
+                let diag = terms_dot(&cons.rows[r].lin, z);
                 self.row.clear();
                 for j in 0..k {
-                    let ej = Sparse::of(&cons.rows[self.lead[j]].lin);
-                    self.row.push(ej.dot(z));
+                    self.row.push(terms_dot(&cons.rows[self.lead[j]].lin, z));
                 }
                 // Forward substitution with the factor.
                 for j in 0..k {
@@ -750,9 +754,8 @@ impl ActiveSet {
             self.g.clear();
             for j in 0..k {
                 let row = &cons.rows[self.lead[j]];
-                let e = Sparse::of(&row.lin);
                 self.g
-                    .push(e.dot(&self.xq) - (row.upper - row.lin.constant));
+                    .push(terms_dot(&row.lin, &self.xq) - (row.upper - row.lin.constant));
             }
             self.h.clear();
             for t in 0..m {
@@ -764,8 +767,7 @@ impl ActiveSet {
             for t in 0..m {
                 let zt = &self.border_z[t * nvar..(t + 1) * nvar];
                 for j in 0..k {
-                    let e = Sparse::of(&cons.rows[self.lead[j]].lin);
-                    let mut v = e.dot(zt);
+                    let mut v = terms_dot(&cons.rows[self.lead[j]].lin, zt);
                     for l in 0..j {
                         v -= self.lead_l[j * st + l] * self.border_b[t * k + l];
                     }

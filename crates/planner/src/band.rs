@@ -156,7 +156,10 @@ impl Band {
             self.tmp[p] = v;
         }
         let y = &mut self.tmp;
-        for j in 0..n {
+        // Leading +0 entries stay +0 in the forward solve (the pivots are positive): start at
+        // the first other one (a sparse right-hand side skips most of the pass).
+        let first = y[..n].iter().position(|v| v.to_bits() != 0).unwrap_or(n);
+        for j in first..n {
             let lo = j.saturating_sub(w);
             let row = &self.l[j * stride..(j + 1) * stride];
             let dot: f64 = row[lo + w - j..w]
