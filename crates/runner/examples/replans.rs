@@ -2,8 +2,9 @@
 //! plan (A, B, C, seeds as `phantasis mc --seed 0` draws them) and prints, per plan, how many
 //! replans each stage of the planner decided, why the active-set solve found no certificate
 //! where it did not, the replan times (µs, wall clock: p50, p99, max, read from the
-//! histogram of [`ReplanTimes`] as `replans.csv` of `phantasis mc` reads them) and the
-//! slowest replans with their statistics.
+//! histogram of [`ReplanTimes`] as `replans.csv` of `phantasis mc` reads them), the replans
+//! above the 150 µs p99 target by deciding stage and, for the certified ones, by their
+//! number of working-set changes, and the slowest replans with their statistics.
 //!
 //! `cargo run --release -p phantasis-runner --example replans -- RUNS [cold] FILE...`; with
 //! `cold` every active-set solve starts from the empty working set
@@ -12,11 +13,17 @@
 use std::collections::BTreeMap;
 
 use phantasis_model::Policy;
-use phantasis_planner::{SolverOptions, Workspace};
+use phantasis_planner::{SolvePath, SolverOptions, Workspace};
 use phantasis_runner::replan_times::ReplanTimes;
 use phantasis_runner::seeds::run_seed;
 use phantasis_runner::{draw_instance, episode, Driver};
 use phantasis_scenario::Scenario;
+
+/// The p99 target of a plan C replan, µs.
+const TAIL_US: u64 = 150;
+
+/// Buckets of working-set changes: first count, name.
+const STEP_BUCKETS: [(u32, &str); 4] = [(0, "0-4"), (5, "5-9"), (10, "10-19"), (20, "20+")];
 
 fn main() {
     let mut args = std::env::args().skip(1);
@@ -68,6 +75,34 @@ fn main() {
         );
         println!("  decided by: {:?}", times.paths());
         println!("  no certificate: {reasons:?}");
+        // The tail against the p99 target: by deciding stage, and the certified replans by
+        // their number of working-set changes.
+        let mut by_path: BTreeMap<String, (usize, usize, u64)> = BTreeMap::new();
+        let mut by_steps = [(0_usize, 0_usize); STEP_BUCKETS.len()];
+        for (us, _, s) in &slowest {
+            let slow = usize::from(*us > TAIL_US);
+            let e = by_path.entry(format!("{:?}", s.path)).or_default();
+            e.0 += 1;
+            e.1 += slow;
+            e.2 += us;
+            if s.path == SolvePath::Certificate {
+                let b = STEP_BUCKETS
+                    .iter()
+                    .rposition(|&(from, _)| s.active_set_steps >= from)
+                    .unwrap_or(0);
+                by_steps[b].0 += 1;
+                by_steps[b].1 += slow;
+            }
+        }
+        for (path, (n, slow, total)) in &by_path {
+            println!(
+                "  {path}: {n} replans, {slow} above {TAIL_US} us, mean {} us",
+                total / *n as u64
+            );
+        }
+        for ((_, name), (n, slow)) in STEP_BUCKETS.iter().zip(by_steps) {
+            println!("  certified in {name} steps: {n} replans, {slow} above {TAIL_US} us");
+        }
         slowest.sort_by_key(|s| std::cmp::Reverse(s.0));
         for (us, name, s) in slowest.iter().take(8) {
             println!(
