@@ -50,7 +50,9 @@
 //! sorted order and solved (with cones, by Newton's method from the unconstrained minimizer
 //! with zero multipliers; during the search Newton continues from the current point), so
 //! the returned point is a function of the final working set alone, which the certificate
-//! makes the optimal one.
+//! makes the optimal one. A guess that certifies as it is, its rows in sorted order, was
+//! solved exactly so (the first solve starts from the unconstrained minimizer with zero
+//! multipliers) and is not solved again.
 
 use crate::band::Band;
 use crate::constraints::{Constraints, Kind};
@@ -403,7 +405,7 @@ impl ActiveSet {
                 }
             }
             if self.candidates.is_empty() {
-                self.canonical(p, obj, cons, x, nvar);
+                self.canonical(p, obj, cons, x, nvar, step == 0);
                 return if self.certified(obj, cons, x) {
                     Ok(step)
                 } else {
@@ -453,7 +455,10 @@ impl ActiveSet {
 
     /// The point of the final working set alone: the factor of its rows built again in
     /// sorted order and, with cones, Newton's method from the unconstrained minimizer
-    /// (see the module docs); the search's point stays when that does not certify.
+    /// (see the module docs); the search's point stays when that does not certify. Nothing
+    /// to do when the factor was built in sorted order and there is no cone, or the working
+    /// set is the `first` one solved (the guess, from the unconstrained minimizer with zero
+    /// multipliers, as the canonical solve would start).
     fn canonical(
         &mut self,
         p: &mut Band,
@@ -461,8 +466,9 @@ impl ActiveSet {
         cons: &Constraints,
         x: &mut [f64],
         nvar: usize,
+        first: bool,
     ) {
-        if self.lead_sorted && self.cones.is_empty() {
+        if self.lead_sorted && (self.cones.is_empty() || first) {
             return;
         }
         self.last_x.clear();

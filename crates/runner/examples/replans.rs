@@ -23,7 +23,8 @@ use phantasis_scenario::Scenario;
 const TAIL_US: u64 = 150;
 
 /// Buckets of working-set changes: first count, name.
-const STEP_BUCKETS: [(u32, &str); 4] = [(0, "0-4"), (5, "5-9"), (10, "10-19"), (20, "20+")];
+const STEP_BUCKETS: [(u32, &str); 5] =
+    [(0, "0"), (1, "1-4"), (5, "5-9"), (10, "10-19"), (20, "20+")];
 
 fn main() {
     let mut args = std::env::args().skip(1);
