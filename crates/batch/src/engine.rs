@@ -124,15 +124,7 @@ where
         .iter()
         .filter(|j| !recorded.contains(&(j.cell, j.scenario.name(), j.plan, j.run_index)))
         .collect();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(settings.threads())
-        .build()
-        .map_err(|e| {
-            BatchError::setting(
-                "--threads",
-                format!("cannot start {} threads: {e}", settings.threads()),
-            )
-        })?;
+    let pool = thread_pool(settings.threads())?;
     // Every job gives a row; a job skipped by the stop flag or a broken sink gives an empty
     // one and leaves its flag down. Rows are collected in job order straight into one vector
     // (no second copy of the batch), then split by cell: cells are contiguous in job order.
@@ -213,6 +205,16 @@ where
             )
         })
         .collect())
+}
+
+/// The pool of `threads` workers of a batch (`--threads`).
+pub fn thread_pool(threads: usize) -> Result<rayon::ThreadPool, BatchError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| {
+            BatchError::setting("--threads", format!("cannot start {threads} threads: {e}"))
+        })
 }
 
 /// [`run_batch`] of a Monte Carlo (`work` without a grid): its one batch.

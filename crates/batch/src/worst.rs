@@ -13,6 +13,7 @@ use phantasis_runner::replay_mcap;
 use phantasis_scenario::Scenario;
 use rayon::prelude::*;
 
+use crate::engine::thread_pool;
 use crate::error::BatchError;
 use crate::row::{Batch, RunRow, ScenarioSet};
 
@@ -64,13 +65,7 @@ pub fn write_worst_logs(
     let runs: Vec<(&RunRow, &Scenario)> = logged_runs(batch)
         .filter_map(|row| scenarios.find(&row.scenario).map(|s| (row, s)))
         .collect();
-    let threads = batch.settings.threads();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| {
-            BatchError::setting("--threads", format!("cannot start {threads} threads: {e}"))
-        })?;
+    let pool = thread_pool(batch.settings.threads())?;
     let logs: Vec<Result<PathBuf, BatchError>> = pool.install(|| {
         runs.par_iter()
             .map(|&(row, scenario)| {
