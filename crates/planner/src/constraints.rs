@@ -218,8 +218,7 @@ impl Constraints {
         for i in layout.pin..=layout.n - 2 {
             let v = Lin::new(layout, frame, branch, &[(i + 1, k1), (i, -k1)]);
             self.push(layout, v, params.v_max, Kind::SpeedMax, (branch, i));
-            let neg = Lin::new(layout, frame, branch, &[(i + 1, -k1), (i, k1)]);
-            self.push(layout, neg, 0.0, Kind::SpeedMin, (branch, i));
+            self.push(layout, v.negated(), 0.0, Kind::SpeedMin, (branch, i));
         }
         for i in layout.pin - 1..=layout.n - 3 {
             let a = Lin::new(
@@ -229,12 +228,7 @@ impl Constraints {
                 &[(i + 2, k2), (i + 1, -2.0 * k2), (i, k2)],
             );
             self.push(layout, a, params.a_max, Kind::AccelMax, (branch, i));
-            let neg = Lin::new(
-                layout,
-                frame,
-                branch,
-                &[(i + 2, -k2), (i + 1, 2.0 * k2), (i, -k2)],
-            );
+            let neg = a.negated();
             let decel = if i + 1 >= 2 * layout.pin {
                 tail_decel
             } else {

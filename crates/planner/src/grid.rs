@@ -267,6 +267,16 @@ impl Lin {
         }
     }
 
+    /// The function's negative: the same number as [`Lin::new`] of the negated terms
+    /// (negation is exact, and `0 - c` keeps a zero constant `+0` as that sum would).
+    pub fn negated(mut self) -> Self {
+        for c in &mut self.coefs[..self.len] {
+            *c = -*c;
+        }
+        self.constant = 0.0 - self.constant;
+        self
+    }
+
     /// The same function plus a constant.
     pub fn plus(mut self, c: f64) -> Self {
         self.constant += c;
