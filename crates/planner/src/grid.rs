@@ -400,4 +400,39 @@ mod tests {
         let direct = d[4] - 3.0 * d[3] + 3.0 * d[2] - d[1];
         assert!((lin.eval(&x) - direct).abs() < 1e-12);
     }
+
+    #[test]
+    fn a_negated_row_has_the_bits_of_the_row_built_negated() {
+        let layout = Layout {
+            n: 12,
+            pin: 2,
+            branches: 2,
+        };
+        let pinned = [99.7, 101.13, 102.9];
+        let frame = Frame::new(&pinned, 0.1);
+        let (k1, k2) = (1.0 / 0.1, 1.0 / (0.1 * 0.1));
+        let bits = |l: &Lin| {
+            let coefs: Vec<u64> = l.coefs[..l.len].iter().map(|c| c.to_bits()).collect();
+            (l.len, l.cols, coefs, l.constant.to_bits())
+        };
+        for branch in 0..2 {
+            for i in 0..layout.n - 2 {
+                // Stencils over pinned points only, pinned and free, free only.
+                let terms = [(i + 2, k2), (i + 1, -2.0 * k2), (i, k2)];
+                let neg = terms.map(|(j, c)| (j, -c));
+                let built = Lin::new(layout, &frame, branch, &neg);
+                let negated = Lin::new(layout, &frame, branch, &terms).negated();
+                assert_eq!(bits(&built), bits(&negated), "branch {branch} point {i}");
+                let v = Lin::new(layout, &frame, branch, &[(i + 1, k1), (i, -k1)]).negated();
+                let built = Lin::new(layout, &frame, branch, &[(i + 1, -k1), (i, k1)]);
+                assert_eq!(bits(&built), bits(&v), "branch {branch} point {i}");
+            }
+        }
+        // A zero constant (d_P = 0, a zero coefficient) stays +0, as the sum that builds it
+        // starts from +0.
+        let zero = Lin::new(layout, &frame, 0, &[(2, 1.0), (3, 0.0)]);
+        assert_eq!(zero.constant.to_bits(), 0.0_f64.to_bits());
+        let built = Lin::new(layout, &frame, 0, &[(2, -1.0), (3, -0.0)]);
+        assert_eq!(bits(&built), bits(&zero.negated()));
+    }
 }
