@@ -27,8 +27,10 @@
 //! `μ > 0`, a row whose curvature `2μ ξ²` enters as `1/(2μ)` on the border's diagonal (the
 //! Woodbury identity in bordered form: the cones' curvature is of rank one each). `P⁻¹` of
 //! every row's and cone part's gradient is solved once per solve, when it is first needed,
-//! and kept: a step costs small dense updates, not new factorizations. Every row is a linear function of at most four variables,
-//! whatever it expresses: the solve knows rows only by their terms and bounds.
+//! and kept: a step costs small dense updates, not new factorizations (without cones, a
+//! step whose multipliers drop a member computes no point). Every row is a linear function
+//! of at most four variables, whatever it expresses: the solve knows rows only by their
+//! terms and bounds.
 //!
 //! The outer loop drops the member with the most negative multiplier, else adds the most
 //! violated rows and cones (the worse half of the violated ones, at most [`BATCH`] at once; a
@@ -820,6 +822,16 @@ impl ActiveSet {
                     v -= self.lead_l[l * st + j] * self.g[l];
                 }
                 self.g[j] = v / self.lead_l[j * st + j];
+            }
+            // Without cones the point matters only once no multiplier is negative: a member
+            // with one leaves, and the next solve starts from x0 again (as `x` is now).
+            if self.cones.is_empty() {
+                let largest = self.g.iter().fold(1.0_f64, |a, l| a.max(l.abs()));
+                if self.g.iter().any(|&l| l < -DUAL_TOL * largest) {
+                    self.lead_nu.copy_from_slice(&self.g);
+                    self.sync();
+                    return Ok(());
+                }
             }
             // x = x_q - Σ ν z.
             for j in 0..k {
