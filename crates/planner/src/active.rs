@@ -222,6 +222,13 @@ fn terms_dot(lin: &Lin, v: &[f64]) -> f64 {
     lin.terms().map(|(c, a)| a * v[c]).sum()
 }
 
+/// The multiplier below which a member of the working set leaves it (and above which the
+/// certificate counts it nonnegative): `-DUAL_TOL · max(1, max |λ|)` over `mult`, the
+/// multipliers of one working set in any order.
+fn dual_floor(mult: &[f64]) -> f64 {
+    -DUAL_TOL * mult.iter().fold(1.0_f64, |m, l| m.max(l.abs()))
+}
+
 /// `G(x) = u² + w² - t²` of a cone and its scale `t² + u² + w²`.
 fn cone_value(parts: &[Lin; 3], x: &[f64]) -> (f64, f64) {
     let [t, u, w] = parts.map(|p| p.eval(x));
@@ -365,10 +372,10 @@ impl ActiveSet {
             }
             warm = false;
             // Every member with a negative multiplier leaves at once.
-            let largest = self.mult.iter().fold(1.0_f64, |m, l| m.max(l.abs()));
+            let floor = dual_floor(&self.mult);
             let mut dropped = false;
             for j in 0..self.work.len() {
-                if self.mult[j] < -DUAL_TOL * largest {
+                if self.mult[j] < floor {
                     let m = self.work[j];
                     self.drop_member(m);
                     dropped = true;
@@ -637,7 +644,7 @@ impl ActiveSet {
     /// The KKT certificate at `x`: every row and cone satisfied, every multiplier
     /// nonnegative, every member active, stationarity.
     fn certified(&mut self, obj: &Objective<'_>, cons: &Constraints, x: &[f64]) -> bool {
-        let largest = self.mult.iter().fold(1.0_f64, |m, l| m.max(l.abs()));
+        let floor = dual_floor(&self.mult);
         let feasible = cons.rows.iter().all(|row| {
             let over = row.lin.eval(x) - row.upper;
             over <= 0.0 || {
@@ -649,7 +656,7 @@ impl ActiveSet {
             cone.parts[0].eval(x) >= 0.0 && g / (1.0 + scale) <= FEAS_TOL
         });
         feasible
-            && self.mult.iter().all(|&l| l >= -DUAL_TOL * largest)
+            && self.mult.iter().all(|&l| l >= floor)
             && self.members_active(cons, x)
             && self.stationary(obj, cons, x)
     }
@@ -826,8 +833,8 @@ impl ActiveSet {
             // Without cones the point matters only once no multiplier is negative: a member
             // with one leaves, and the next solve starts from x0 again (as `x` is now).
             if self.cones.is_empty() {
-                let largest = self.g.iter().fold(1.0_f64, |a, l| a.max(l.abs()));
-                if self.g.iter().any(|&l| l < -DUAL_TOL * largest) {
+                let floor = dual_floor(&self.g);
+                if self.g.iter().any(|&l| l < floor) {
                     self.lead_nu.copy_from_slice(&self.g);
                     self.sync();
                     return Ok(());
