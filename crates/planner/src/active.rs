@@ -26,11 +26,11 @@
 //! iteration borders that factor by the cones' linearized rows and, for a cone with
 //! `μ > 0`, a row whose curvature `2μ ξ²` enters as `1/(2μ)` on the border's diagonal (the
 //! Woodbury identity in bordered form: the cones' curvature is of rank one each). `P⁻¹` of
-//! every row's and cone part's gradient is solved once per solve, when it is first needed,
-//! and kept: a step costs small dense updates, not new factorizations (without cones, a
-//! step whose multipliers drop a member computes no point). Every row is a linear function
-//! of at most four variables, whatever it expresses: the solve knows rows only by their
-//! terms and bounds.
+//! every row's and cone part's gradient is solved once per solve, when it is first needed
+//! (a guess's and a batch's side by side), and kept: a step costs small dense updates, not
+//! new factorizations (without cones, a step whose multipliers drop a member computes no
+//! point). Every row is a linear function of at most four variables, whatever it
+//! expresses: the solve knows rows only by their terms and bounds.
 //!
 //! The outer loop drops the member with the most negative multiplier, else adds the most
 //! violated rows and cones (the worse half of the violated ones, at most [`BATCH`] at once; a
@@ -345,6 +345,10 @@ impl ActiveSet {
         self.stride = nvar + 3 * cons.cones.len() + 1;
         self.clear_work();
         let mut warm = !self.guess.is_empty();
+        // The guess's gradients are solved side by side first.
+        let guess = std::mem::take(&mut self.guess);
+        self.prefetch(p, cons, &guess, nvar);
+        self.guess = guess;
         for k in 0..self.guess.len() {
             let m = self.guess[k];
             self.add(p, cons, m, nvar);
@@ -430,7 +434,13 @@ impl ActiveSet {
             self.candidates
                 .sort_unstable_by(|a, b| b.1.total_cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
             let wanted = self.candidates.len().div_ceil(2).min(BATCH);
-            self.batch.clear();
+            // Their gradients are solved side by side first.
+            let mut batch = std::mem::take(&mut self.batch);
+            batch.clear();
+            batch.extend(self.candidates[..wanted].iter().map(|c| c.0));
+            self.prefetch(p, cons, &batch, nvar);
+            batch.clear();
+            self.batch = batch;
             for k in 0..wanted {
                 let m = self.candidates[k].0;
                 if self.add(p, cons, m, nvar) {
@@ -686,6 +696,37 @@ impl ActiveSet {
     /// The cache slot of `P⁻¹ ∇f` for a row or a cone part, solved on first use: rows by
     /// index, a cone's parts `(t, u, w)` after every row.
     fn gradient_slot(&mut self, p: &mut Band, key: usize, lin: &Lin, nvar: usize) -> usize {
+        let at = self.cache.len();
+        let slot = self.stage(key, lin, nvar);
+        if self.cache.len() > at {
+            p.solve(&mut self.cache[at..]);
+        }
+        slot
+    }
+
+    /// Solves `P⁻¹ ∇f` of every row and cone part of `members` that has none cached yet, side
+    /// by side: the values [`ActiveSet::gradient_slot`] would solve one at a time.
+    fn prefetch(&mut self, p: &mut Band, cons: &Constraints, members: &[Member], nvar: usize) {
+        let at = self.cache.len();
+        for &m in members {
+            match m {
+                Member::Row(r) => {
+                    self.stage(r, &cons.rows[r].lin, nvar);
+                }
+                Member::Cone(c) => {
+                    for (part, lin) in cons.cones[c].parts.iter().enumerate() {
+                        self.stage(cons.rows.len() + 3 * c + part, lin, nvar);
+                    }
+                }
+            }
+        }
+        if self.cache.len() > at {
+            p.solve_many(&mut self.cache[at..]);
+        }
+    }
+
+    /// The slot of `key`: its cached one, or a new one holding `∇f` of `lin`, to be solved.
+    fn stage(&mut self, key: usize, lin: &Lin, nvar: usize) -> usize {
         let slot = self.cache_slot[key];
         if slot != UNCACHED {
             return slot as usize;
@@ -696,7 +737,6 @@ impl ActiveSet {
         for (c, a) in lin.terms() {
             out[c] += a;
         }
-        p.solve(out);
         let slot = at / nvar;
         self.cache_slot[key] = u32::try_from(slot).unwrap_or(UNCACHED);
         slot

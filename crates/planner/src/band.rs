@@ -21,6 +21,9 @@
 use crate::cost::Pattern;
 use crate::grid::Layout;
 
+/// Right-hand sides [`Band::solve_many`] runs side by side.
+const MANY: usize = 4;
+
 /// A pivot below this fraction of its diagonal entry counts as a singular matrix.
 const PIVOT_TOL: f64 = 1e-13;
 
@@ -150,36 +153,72 @@ impl Band {
 
     /// Solves `L Lᵀ y = x` in place (after a successful [`Band::factor`]).
     pub fn solve(&mut self, x: &mut [f64]) {
+        self.solve_many(x);
+    }
+
+    /// Solves `L Lᵀ y = x` in place for every right-hand side of `xs`, the vectors one after
+    /// another. Each gets the operations of a solve of its own, in the same order, so the
+    /// results are bit for bit those of one [`Band::solve`] each; the substitutions are
+    /// chains of dependent operations, and running several side by side overlaps them.
+    pub fn solve_many(&mut self, xs: &mut [f64]) {
         let (n, w) = (self.n, self.w);
         let stride = w + 1;
-        for (&p, &v) in self.pos.iter().zip(x.iter()) {
-            self.tmp[p] = v;
+        if n == 0 {
+            return;
         }
-        let y = &mut self.tmp;
-        // Leading +0 entries stay +0 in the forward solve (the pivots are positive): start at
-        // the first other one (a sparse right-hand side skips most of the pass).
-        let first = y[..n].iter().position(|v| v.to_bits() != 0).unwrap_or(n);
-        for j in first..n {
-            let lo = j.saturating_sub(w);
-            let row = &self.l[j * stride..(j + 1) * stride];
-            let dot: f64 = row[lo + w - j..w]
-                .iter()
-                .zip(&y[lo..j])
-                .map(|(a, b)| a * b)
-                .sum();
-            y[j] = (y[j] - dot) / row[w];
+        let count = xs.len() / n;
+        if self.tmp.len() < count * n {
+            self.tmp.resize(count * n, 0.0);
         }
-        for j in (0..n).rev() {
-            let hi = (j + w + 1).min(n);
-            // L[i][j] for i = j+1..hi sits at i·stride + w - i + j = j + w + i·w.
-            let mut s = y[j];
-            for (i, &yi) in (j + 1..hi).zip(&y[j + 1..hi]) {
-                s -= self.l[j + w + i * w] * yi;
+        let mut first = [0_usize; MANY];
+        for (from, to) in xs.chunks_exact(n).zip(self.tmp.chunks_exact_mut(n)) {
+            for (&p, &v) in self.pos.iter().zip(from) {
+                to[p] = v;
             }
-            y[j] = s / self.l[j * stride + w];
         }
-        for (&p, v) in self.pos.iter().zip(x.iter_mut()) {
-            *v = self.tmp[p];
+        for group in 0..count.div_ceil(MANY) {
+            let rhs = group * MANY..(group * MANY + MANY).min(count);
+            // Leading +0 entries stay +0 in the forward solve (the pivots are positive):
+            // each right-hand side starts at its first other one (a sparse one skips most
+            // of the pass).
+            for (f, r) in first.iter_mut().zip(rhs.clone()) {
+                let y = &self.tmp[r * n..(r + 1) * n];
+                *f = y.iter().position(|v| v.to_bits() != 0).unwrap_or(n);
+            }
+            let start = first[..rhs.len()].iter().copied().min().unwrap_or(n);
+            for j in start..n {
+                let lo = j.saturating_sub(w);
+                let row = &self.l[j * stride..(j + 1) * stride];
+                for (&f, r) in first.iter().zip(rhs.clone()) {
+                    if j < f {
+                        continue;
+                    }
+                    let y = &mut self.tmp[r * n..(r + 1) * n];
+                    let dot: f64 = row[lo + w - j..w]
+                        .iter()
+                        .zip(&y[lo..j])
+                        .map(|(a, b)| a * b)
+                        .sum();
+                    y[j] = (y[j] - dot) / row[w];
+                }
+            }
+            for j in (0..n).rev() {
+                let hi = (j + w + 1).min(n);
+                for r in rhs.clone() {
+                    let y = &mut self.tmp[r * n..(r + 1) * n];
+                    // L[i][j] for i = j+1..hi sits at i·stride + w - i + j = j + w + i·w.
+                    let mut s = y[j];
+                    for (i, &yi) in (j + 1..hi).zip(&y[j + 1..hi]) {
+                        s -= self.l[j + w + i * w] * yi;
+                    }
+                    y[j] = s / self.l[j * stride + w];
+                }
+            }
+        }
+        for (from, to) in self.tmp.chunks_exact(n).zip(xs.chunks_exact_mut(n)) {
+            for (&p, v) in self.pos.iter().zip(to) {
+                *v = from[p];
+            }
         }
     }
 
@@ -255,6 +294,44 @@ mod tests {
             }
             for (u, v) in x.iter().zip(&y) {
                 assert!((u - v).abs() < 1e-12, "{u} vs {v}");
+            }
+            // Six right-hand sides at once (a full group and part of one, some sparse with
+            // leading zeros): each the elimination's solution of its own, bit for bit the
+            // one-at-a-time solve.
+            let many: Vec<Vec<f64>> = (0..6)
+                .map(|k| {
+                    (0..m)
+                        .map(|i| {
+                            if i < 3 * k {
+                                0.0
+                            } else {
+                                ((i * (k + 2)) as f64 * 0.21).cos()
+                            }
+                        })
+                        .collect()
+                })
+                .collect();
+            let mut all: Vec<f64> = many.concat();
+            band.solve_many(&mut all);
+            for (k, rhs) in many.iter().enumerate() {
+                let mut one = rhs.clone();
+                band.solve(&mut one);
+                let got = &all[k * m..(k + 1) * m];
+                assert!(
+                    got.iter()
+                        .zip(&one)
+                        .all(|(a, b)| a.to_bits() == b.to_bits()),
+                    "{k}"
+                );
+                // L Lᵀ got = rhs against the dense matrix.
+                for i in 0..m {
+                    let back: f64 = (0..m).map(|c| dense[i * m + c] * got[c]).sum();
+                    assert!(
+                        (back - rhs[i]).abs() < 1e-10,
+                        "{k} {i}: {back} vs {}",
+                        rhs[i]
+                    );
+                }
             }
         }
     }

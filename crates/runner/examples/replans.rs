@@ -105,6 +105,22 @@ fn main() {
             println!("  certified in {name} steps: {n} replans, {slow} above {TAIL_US} us");
         }
         slowest.sort_by_key(|s| std::cmp::Reverse(s.0));
+        // Exact quantiles (the histogram's are its bins' upper edges) and the work done.
+        let exact = |f: f64| {
+            let at = ((1.0 - f) * slowest.len() as f64) as usize;
+            slowest.get(at).map_or(0, |s| s.0)
+        };
+        let steps: u64 = slowest
+            .iter()
+            .map(|s| u64::from(s.2.active_set_steps))
+            .sum();
+        println!(
+            "  exact: p50 {} us, p99 {} us; {} working-set changes, {} us in all",
+            exact(0.5),
+            exact(0.99),
+            steps,
+            slowest.iter().map(|s| s.0).sum::<u64>()
+        );
         for (us, name, s) in slowest.iter().take(8) {
             println!(
                 "  slow: {us} us {name} {:?} steps {} warm {} rows {} cones {} active cones {}",
