@@ -32,9 +32,13 @@
 //! point). Every row is a linear function of at most four variables, whatever it
 //! expresses: the solve knows rows only by their terms and bounds.
 //!
-//! The outer loop drops the member with the most negative multiplier, else adds the most
-//! violated rows and cones (the worse half of the violated ones, at most [`BATCH`] at once; a
-//! batch that makes the working set dependent is cut back to its most violated member). A
+//! The outer loop drops every member with a negative multiplier, else adds the most
+//! violated rows and cones (at most [`BATCH`] at once; a batch that makes the working set
+//! dependent is cut back to its most violated member). Of a run of violated rows of one kind
+//! and branch at consecutive support points only the peaks are added: a smooth plan that
+//! crosses a bound over a run usually touches it at one point, and a whole run held as
+//! equalities has most of it dropped again (a run that is active throughout, as when the
+//! plan follows a lead at its gap, is filled from its peaks in a few steps). A
 //! point is returned only when the KKT conditions of the full problem hold: every row and
 //! cone satisfied to a thousandth of the acceptance tolerance, every multiplier nonnegative,
 //! the members of the working set active, and the stationarity residual `Px + q + Σ λ_r a_r +
@@ -227,6 +231,28 @@ fn terms_dot(lin: &Lin, v: &[f64]) -> f64 {
 /// multipliers of one working set in any order.
 fn dual_floor(mult: &[f64]) -> f64 {
     -DUAL_TOL * mult.iter().fold(1.0_f64, |m, l| m.max(l.abs()))
+}
+
+/// Whether the violated row `r` (relative excess `e`) is a peak of its run: no row of its
+/// kind and branch at the support point before or after it (emitted at most two rows away),
+/// outside the working set, exceeds its bound by more; a tie goes to the lower row index.
+fn peak(cons: &Constraints, in_rows: &[bool], x: &[f64], r: usize, e: f64) -> bool {
+    let row = &cons.rows[r];
+    let (branch, index) = row.at;
+    (r.saturating_sub(2)..cons.rows.len().min(r + 3)).all(|n| {
+        let other = &cons.rows[n];
+        let neighbour = n != r
+            && !in_rows[n]
+            && other.kind == row.kind
+            && other.at.0 == branch
+            && other.at.1.abs_diff(index) == 1;
+        if !neighbour {
+            return true;
+        }
+        let (excess, scale) = other.excess(x);
+        let f = excess / scale;
+        !(f > e || (f == e && n < r))
+    })
 }
 
 /// `G(x) = u² + w² - t²` of a cone and its scale `t² + u² + w²`.
@@ -428,12 +454,19 @@ impl ActiveSet {
             if step == MAX_STEPS {
                 return Err(NoCertificate::Steps);
             }
-            // The most violated half of the violated rows and cones (at most BATCH), most
-            // violated first; a row dependent on the working rows waits (the first of a
-            // batch that is dependent ends the solve).
+            // The most violated peaks and cones (at most BATCH), most violated first; a row
+            // dependent on the working rows waits (the first of a batch that is dependent
+            // ends the solve).
+            // A run of violated rows of one kind and branch at consecutive support points
+            // sends only its peaks (see the module docs).
+            let in_rows = &self.in_rows;
+            self.candidates.retain(|&(m, e)| match m {
+                Member::Row(r) => peak(cons, in_rows, x, r, e),
+                Member::Cone(_) => true,
+            });
             self.candidates
                 .sort_unstable_by(|a, b| b.1.total_cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
-            let wanted = self.candidates.len().div_ceil(2).min(BATCH);
+            let wanted = self.candidates.len().min(BATCH);
             // Their gradients are solved side by side first.
             let mut batch = std::mem::take(&mut self.batch);
             batch.clear();
@@ -985,6 +1018,9 @@ impl ActiveSet {
                 .zip(pinned)
                 .all(|(a, b)| (a - b).abs() <= 1e-6 * (1.0 + a.abs()));
         let shift = if carried { pin } else { 0 };
+        // The keys are in the order of the rows they came from, which the next problem
+        // emits in the same order: each search starts after the last row found.
+        let mut hint = 0;
         for key in &memory.keys {
             let found = match *key {
                 Key::Row {
@@ -992,10 +1028,12 @@ impl ActiveSet {
                     branch,
                     index,
                 } => index.checked_sub(shift).and_then(|i| {
-                    cons.rows
-                        .iter()
-                        .position(|r| r.at == (branch, i) && r.kind == kind)
-                        .map(Member::Row)
+                    let n = cons.rows.len();
+                    let r = (hint.min(n)..n)
+                        .chain(0..hint.min(n))
+                        .find(|&r| cons.rows[r].at == (branch, i) && cons.rows[r].kind == kind)?;
+                    hint = r + 1;
+                    Some(Member::Row(r))
                 }),
                 Key::Cone { kind, index } => index.checked_sub(shift).and_then(|i| {
                     cons.cones
@@ -1093,5 +1131,77 @@ fn cholesky_solve(s: &[f64], b: &mut [f64], k: usize) {
             sum -= s[l * k + j] * b[l];
         }
         b[j] = sum / s[j * k + j];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::constraints::Row;
+
+    /// The row `x_col <= upper`.
+    fn row(col: usize, upper: f64, kind: Kind, index: usize) -> Row {
+        Row {
+            lin: Lin {
+                len: 1,
+                cols: [col, 0, 0, 0],
+                coefs: [1.0, 0.0, 0.0, 0.0],
+                constant: 0.0,
+            },
+            upper,
+            kind,
+            at: (0, index),
+        }
+    }
+
+    /// A gap run over support points 0..12 with a speed row emitted between each two of its
+    /// rows: the peaks are the violated gap rows that no gap neighbour outside the working
+    /// set exceeds, found here by index from the excess profile itself.
+    #[test]
+    fn only_the_peaks_of_a_violated_run_are_sent() {
+        let n = 12;
+        // Two humps of violation (a tie at 8 and 9) and a satisfied stretch between them.
+        let x: [f64; 12] = [0.0, 1.0, 3.0, 2.0, 0.0, -1.0, 0.0, 1.0, 2.0, 2.0, 1.0, 0.5];
+        let mut rows = Vec::new();
+        for i in 0..n {
+            rows.push(row(i, 0.0, Kind::Gap(7), i));
+            // A speed row far beyond its bound: another kind, never a gap row's neighbour.
+            rows.push(row(i, -100.0, Kind::SpeedMax, i));
+        }
+        let cons = Constraints {
+            rows,
+            cones: Vec::new(),
+        };
+        let excess = |i: usize| x[i] / (1.0 + x[i].abs());
+        for working in [None, Some(2)] {
+            let mut in_rows = vec![false; cons.rows.len()];
+            if let Some(i) = working {
+                in_rows[2 * i] = true;
+            }
+            let got: Vec<usize> = (0..n)
+                .filter(|&i| excess(i) > 0.0 && !in_rows[2 * i])
+                .filter(|&i| peak(&cons, &in_rows, &x, 2 * i, excess(i)))
+                .collect();
+            // Local maxima of the profile, the working row left out, ties to the lower index.
+            let expect: Vec<usize> = (0..n)
+                .filter(|&i| excess(i) > 0.0 && Some(i) != working)
+                .filter(|&i| {
+                    let beats = |j: usize| {
+                        Some(j) != working
+                            && (excess(j) > excess(i) || (excess(j) == excess(i) && j < i))
+                    };
+                    let left = i > 0 && beats(i - 1);
+                    let right = i + 1 < n && beats(i + 1);
+                    !left && !right
+                })
+                .collect();
+            assert_eq!(got, expect);
+            let wanted: &[usize] = if working.is_none() {
+                &[2, 8]
+            } else {
+                &[1, 3, 8]
+            };
+            assert_eq!(got, wanted);
+        }
     }
 }
