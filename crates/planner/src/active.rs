@@ -454,9 +454,6 @@ impl ActiveSet {
             if step == MAX_STEPS {
                 return Err(NoCertificate::Steps);
             }
-            // The most violated peaks and cones (at most BATCH), most violated first; a row
-            // dependent on the working rows waits (the first of a batch that is dependent
-            // ends the solve).
             // A run of violated rows of one kind and branch at consecutive support points
             // sends only its peaks (see the module docs).
             let in_rows = &self.in_rows;
@@ -464,6 +461,9 @@ impl ActiveSet {
                 Member::Row(r) => peak(cons, in_rows, x, r, e),
                 Member::Cone(_) => true,
             });
+            // The most violated peaks and cones (at most BATCH), most violated first; a row
+            // dependent on the working rows waits (the first of a batch that is dependent
+            // ends the solve).
             self.candidates
                 .sort_unstable_by(|a, b| b.1.total_cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
             let wanted = self.candidates.len().min(BATCH);
