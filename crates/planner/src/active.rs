@@ -638,16 +638,20 @@ impl ActiveSet {
                         self.lead_l[(i - 1) * st + j - 1] = self.lead_l[i * st + j];
                     }
                 }
-                // Rank-one update of the trailing block (rows and columns p..k-1).
+                // Rank-one update of the trailing block (rows and columns p..k-1) by Givens
+                // rotations. The factor after a drop guides the search; the answer is solved
+                // from a factor built again (see `canonical`; the search's point is kept
+                // only when that one does not certify). The rotations need no `hypot`'s
+                // care for overflow, and divide once per column.
                 for t in 0..k - 1 - p {
                     let d = p + t;
                     let (l, v) = (self.lead_l[d * st + d], self.row[t]);
-                    let rr = l.hypot(v);
-                    let (c, s) = (rr / l, v / l);
+                    let rr = (l * l + v * v).sqrt();
+                    let (c, s, inv_c) = (rr / l, v / l, l / rr);
                     self.lead_l[d * st + d] = rr;
                     for u in t + 1..k - 1 - p {
                         let i = p + u;
-                        let lid = (self.lead_l[i * st + d] + s * self.row[u]) / c;
+                        let lid = (self.lead_l[i * st + d] + s * self.row[u]) * inv_c;
                         self.row[u] = c * self.row[u] - s * lid;
                         self.lead_l[i * st + d] = lid;
                     }
