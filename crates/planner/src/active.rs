@@ -333,6 +333,12 @@ enum Start {
     Canonical,
 }
 
+/// The gradient cache's key of part `part` (`t`, `u`, `w`) of cone `c`: the rows' keys are
+/// their indices, the cones' parts follow them, three per cone.
+fn part_key(cons: &Constraints, c: usize, part: usize) -> usize {
+    cons.rows.len() + 3 * c + part
+}
+
 /// No cached `P⁻¹ a_r`.
 const UNCACHED: u32 = u32::MAX;
 
@@ -563,7 +569,7 @@ impl ActiveSet {
                     self.cone_mu.insert(at, 0.0);
                     self.in_cones[c] = true;
                     for (part, lin) in cons.cones[c].parts.iter().enumerate() {
-                        self.gradient_slot(p, cons.rows.len() + 3 * c + part, lin, nvar);
+                        self.gradient_slot(p, part_key(cons, c, part), lin, nvar);
                     }
                 }
                 true
@@ -752,7 +758,7 @@ impl ActiveSet {
                 }
                 Member::Cone(c) => {
                     for (part, lin) in cons.cones[c].parts.iter().enumerate() {
-                        self.stage(cons.rows.len() + 3 * c + part, lin, nvar);
+                        self.stage(part_key(cons, c, part), lin, nvar);
                     }
                 }
             }
@@ -795,7 +801,6 @@ impl ActiveSet {
         start: Start,
     ) -> Result<(), NoCertificate> {
         let nvar = x.len();
-        let rows = cons.rows.len();
         let (k, st) = (self.lead.len(), self.stride);
         if start == Start::Canonical || self.cones.is_empty() {
             self.cone_mu.iter_mut().for_each(|m| *m = 0.0);
@@ -814,7 +819,7 @@ impl ActiveSet {
                 if mu > 0.0 {
                     let u = &cons.cones[c].parts[1];
                     let s = 2.0 * mu * (u.eval(x) - u.constant);
-                    let at = self.cache_slot[rows + 3 * c + 1] as usize * nvar;
+                    let at = self.cache_slot[part_key(cons, c, 1)] as usize * nvar;
                     let g = &self.cache[at..at + nvar];
                     self.xq.iter_mut().zip(g).for_each(|(v, g)| *v += s * g);
                     self.border.push(Sparse::of(u));
@@ -832,7 +837,7 @@ impl ActiveSet {
                 for (part, (lin, sign)) in parts.iter().zip([-2.0, 2.0, 2.0]).enumerate() {
                     let scale = sign * lin.eval(x);
                     e.add(lin, scale);
-                    let from = self.cache_slot[rows + 3 * c + part] as usize * nvar;
+                    let from = self.cache_slot[part_key(cons, c, part)] as usize * nvar;
                     for t in 0..nvar {
                         self.border_z[at + t] += scale * self.cache[from + t];
                     }
