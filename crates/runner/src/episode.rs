@@ -134,14 +134,15 @@ pub fn episode(
             let truths = truths(instance, t_s, &path);
             let cycle = (t_us / timing.sensor_cycle_us) as u64;
             let detections = detector.observe(pose, &truths, &mut rng(seed, Stream::Sensor, cycle));
-            tracker.update(t_us, &detections, &|x, y| detector.sees(pose, x, y))?;
+            let view = detector.view(pose);
+            tracker.update(t_us, &detections, &|x, y| view.sees(x, y))?;
             let r_zone = 0.5 * instance.lane_width_m;
             if let Some(filter) = intentions.as_mut() {
                 filter.update(t_us, tracker.tracks(), &instance.crossings, &path, r_zone);
             }
             evidence.update(t_us, tracker.tracks(), &instance.crossings, &path, r_zone);
             if let Some(history) = sight.as_mut() {
-                let visible = |x: f64, y: f64| detector.sees(pose, x, y);
+                let visible = |x: f64, y: f64| view.sees(x, y);
                 let end = path_sight_end(
                     &path,
                     ego_s,
@@ -406,7 +407,8 @@ fn replan(input: ReplanInput<'_>) -> Result<PlanRecord, RunError> {
     );
     // Hidden crossing lanes: hypothetical objects (the planner's policy decides their rows).
     let pose = sensor_pose(input.ego, &input.instance.vehicle);
-    let visible = |x: f64, y: f64| input.detector.sees(pose, x, y);
+    let view = input.detector.view(pose);
+    let visible = |x: f64, y: f64| view.sees(x, y);
     let scene = Scene {
         lanes: &input.instance.crossings,
         path: input.path,

@@ -38,7 +38,7 @@ use rand::Rng;
 use rand_distr::{Distribution, Poisson, StandardNormal};
 
 use crate::error::{check_positive, check_range, SensorError};
-use crate::visibility::{line_of_sight, test_points};
+use crate::visibility::{test_points, Occluder};
 
 /// Length of a clutter detection's reported box, m.
 pub const CLUTTER_LENGTH_M: f64 = 1.0;
@@ -53,8 +53,9 @@ pub const MAX_CLUTTER_MEAN: f64 = 1.0e4;
 pub struct Detector {
     settings: SensorSettings,
     half_angle_rad: f64,
+    cone: Cone,
     clutter: Option<Poisson<f64>>,
-    occluders: Vec<OrientedBox>,
+    occluders: Vec<Occluder>,
 }
 
 impl Detector {
@@ -118,6 +119,7 @@ impl Detector {
         Ok(Detector {
             settings: settings.clone(),
             half_angle_rad: settings.half_angle_deg.to_radians(),
+            cone: Cone::new(settings.range_m, settings.half_angle_deg.to_radians()),
             clutter,
             occluders: Vec::new(),
         })
@@ -138,40 +140,31 @@ impl Detector {
             check_positive("occluder.length", o.length)?;
             check_positive("occluder.width", o.width)?;
         }
-        self.occluders = occluders;
+        self.occluders = occluders.into_iter().map(Occluder::new).collect();
         Ok(self)
     }
 
-    /// The boxes that block the line of sight.
-    pub fn occluders(&self) -> &[OrientedBox] {
-        &self.occluders
+    /// The sensor at `pose`, for the visibility tests of one cycle.
+    pub fn view(&self, pose: SensorPose) -> View<'_> {
+        let (sin_h, cos_h) = pose.heading.sin_cos();
+        View {
+            detector: self,
+            pose,
+            sin_h,
+            cos_h,
+        }
     }
 
     /// Whether the point (x, y), m, is visible to a sensor at `pose`: in view and with a
     /// clear line of sight past every occluder (boundaries do not block).
     pub fn sees(&self, pose: SensorPose, x: f64, y: f64) -> bool {
-        self.in_view(pose, x, y) && line_of_sight(pose, x, y, &self.occluders)
+        self.view(pose).sees(x, y)
     }
 
     /// Whether a truth may be reported: its centre in view, and one of its nine test points
     /// (centre, corners, edge midpoints) with a clear line of sight.
     pub fn detectable(&self, pose: SensorPose, truth: &TruthObject) -> bool {
-        if !self.in_view(pose, truth.x, truth.y) {
-            return false;
-        }
-        if self.occluders.is_empty() {
-            return true;
-        }
-        let bbox = OrientedBox {
-            x: truth.x,
-            y: truth.y,
-            yaw: truth.heading,
-            length: truth.length,
-            width: truth.width,
-        };
-        test_points(&bbox)
-            .iter()
-            .any(|&(x, y)| line_of_sight(pose, x, y, &self.occluders))
+        self.view(pose).detectable(truth)
     }
 
     /// The validated settings.
@@ -183,19 +176,7 @@ impl Detector {
     /// `range_m` of it and at most `half_angle_deg` off its heading (boundaries included; the
     /// sensor's own position counts as in view). A non-finite point is never in view.
     pub fn in_view(&self, pose: SensorPose, x: f64, y: f64) -> bool {
-        let (dx, dy) = (x - pose.x, y - pose.y);
-        let r = dx.hypot(dy);
-        if r.is_nan() || r > self.settings.range_m {
-            return false;
-        }
-        if r == 0.0 {
-            return true;
-        }
-        // The bearing in the sensor frame: rotate (dx, dy) by -heading.
-        let (sin_h, cos_h) = pose.heading.sin_cos();
-        let forward = cos_h * dx + sin_h * dy;
-        let left = -sin_h * dx + cos_h * dy;
-        left.atan2(forward).abs() <= self.half_angle_rad
+        self.view(pose).in_view(x, y)
     }
 
     /// One sensor cycle: the detections of the given truths (real objects in the world and
@@ -210,6 +191,7 @@ impl Detector {
         rng: &mut R,
     ) -> Vec<Detection> {
         let s = &self.settings;
+        let view = self.view(pose);
         let mut out = Vec::with_capacity(truths.len());
         for truth in truths {
             let u: f64 = rng.random();
@@ -218,7 +200,7 @@ impl Detector {
                 Origin::Real(_) => s.rates.tp,
                 Origin::Phantom(_) | Origin::Clutter => s.rates.fp,
             };
-            if u < rate && self.detectable(pose, truth) {
+            if u < rate && view.detectable(truth) {
                 out.push(Detection {
                     x: truth.x + s.pos_noise_m * noise[0],
                     y: truth.y + s.pos_noise_m * noise[1],
@@ -258,11 +240,227 @@ impl Detector {
     }
 }
 
+/// A sensor at one pose: the detector with the sine and cosine of the heading, computed once
+/// for the many visibility tests of a cycle (the same numbers as computing them in every
+/// test).
+#[derive(Debug, Clone, Copy)]
+pub struct View<'a> {
+    detector: &'a Detector,
+    pose: SensorPose,
+    sin_h: f64,
+    cos_h: f64,
+}
+
+impl View<'_> {
+    /// Whether the point (x, y), m, is in the field of view ([`Detector::in_view`]).
+    pub fn in_view(&self, x: f64, y: f64) -> bool {
+        let (dx, dy) = (x - self.pose.x, y - self.pose.y);
+        let cone = &self.detector.cone;
+        match cone.within_range(dx, dy) {
+            Some(false) => return false,
+            Some(true) if dx == 0.0 && dy == 0.0 => return true,
+            Some(true) => {}
+            None => {
+                let r = dx.hypot(dy);
+                if r.is_nan() || r > self.detector.settings.range_m {
+                    return false;
+                }
+                if r == 0.0 {
+                    return true;
+                }
+            }
+        }
+        // The bearing in the sensor frame: rotate (dx, dy) by -heading.
+        let (sin_h, cos_h) = (self.sin_h, self.cos_h);
+        let forward = cos_h * dx + sin_h * dy;
+        let left = -sin_h * dx + cos_h * dy;
+        cone.within_angle(forward, left)
+            .unwrap_or_else(|| left.atan2(forward).abs() <= self.detector.half_angle_rad)
+    }
+
+    /// Whether the point (x, y), m, is visible ([`Detector::sees`]).
+    pub fn sees(&self, x: f64, y: f64) -> bool {
+        self.in_view(x, y) && self.line_of_sight(x, y)
+    }
+
+    /// Whether a truth may be reported ([`Detector::detectable`]).
+    pub fn detectable(&self, truth: &TruthObject) -> bool {
+        if !self.in_view(truth.x, truth.y) {
+            return false;
+        }
+        if self.detector.occluders.is_empty() {
+            return true;
+        }
+        let bbox = OrientedBox {
+            x: truth.x,
+            y: truth.y,
+            yaw: truth.heading,
+            length: truth.length,
+            width: truth.width,
+        };
+        test_points(&bbox)
+            .iter()
+            .any(|&(x, y)| self.line_of_sight(x, y))
+    }
+
+    /// Whether the segment from the sensor to (x, y) passes through no occluder's interior.
+    fn line_of_sight(&self, x: f64, y: f64) -> bool {
+        let sensor = (self.pose.x, self.pose.y);
+        self.detector
+            .occluders
+            .iter()
+            .all(|o| !o.blocks(sensor, (x, y)))
+    }
+}
+
+/// Relative margin of [`Cone`]'s shortcuts: a million times the rounding error of the
+/// squares, products and library functions they stand in for.
+const CONE_MARGIN: f64 = 1e-9;
+
+/// The field of view's two tests, `hypot(dx, dy) <= range` and
+/// `|atan2(left, forward)| <= half_angle`, decided without the square root and arctangent
+/// where a relative margin of [`CONE_MARGIN`] separates the point from the boundary; `None`
+/// where it does not (the exact functions decide). Within the margin the rounding errors of
+/// both ways are far smaller than the margin, so the answer is the exact functions' answer.
+#[derive(Debug, Clone, Copy)]
+struct Cone {
+    /// `range²` shrunk and grown by the margin.
+    range_sq: (f64, f64),
+    /// `tan(half_angle)` shrunk and grown by the margin, for half-angles up to 1.5 rad.
+    tan_half: Option<(f64, f64)>,
+    /// Whether the half-angle is clearly beyond 90°: every point ahead is inside.
+    wide: bool,
+}
+
+impl Cone {
+    fn new(range_m: f64, half_angle_rad: f64) -> Cone {
+        let range_sq = range_m * range_m;
+        let tan_half = (half_angle_rad <= 1.5).then(|| {
+            let t = half_angle_rad.tan();
+            (t * (1.0 - CONE_MARGIN), t * (1.0 + CONE_MARGIN))
+        });
+        Cone {
+            range_sq: (
+                range_sq * (1.0 - CONE_MARGIN),
+                range_sq * (1.0 + CONE_MARGIN),
+            ),
+            tan_half,
+            wide: half_angle_rad > std::f64::consts::FRAC_PI_2 * (1.0 + CONE_MARGIN),
+        }
+    }
+
+    /// `Some(hypot(dx, dy) <= range)` where the squared distance decides it.
+    fn within_range(&self, dx: f64, dy: f64) -> Option<bool> {
+        let d2 = dx * dx + dy * dy;
+        if d2 < self.range_sq.0 {
+            Some(true)
+        } else if d2 > self.range_sq.1 && d2.is_finite() {
+            Some(false)
+        } else {
+            None
+        }
+    }
+
+    /// `Some(|atan2(left, forward)| <= half_angle)` where a point ahead is clearly inside or
+    /// outside.
+    fn within_angle(&self, forward: f64, left: f64) -> Option<bool> {
+        if forward.is_nan() || forward <= 0.0 {
+            return None;
+        }
+        if self.wide {
+            return Some(true);
+        }
+        let (lo, hi) = self.tan_half?;
+        let l = left.abs();
+        if l < forward * lo {
+            Some(true)
+        } else if l > forward * hi {
+            Some(false)
+        } else {
+            None
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use phantasis_model::DetectorRates;
     use rand::SeedableRng;
+
+    /// `Detector::in_view` as the module docs define it: `hypot`, `sin_cos` and `atan2`
+    /// every time.
+    fn in_view_by_definition(s: &SensorSettings, pose: SensorPose, x: f64, y: f64) -> bool {
+        let (dx, dy) = (x - pose.x, y - pose.y);
+        let r = dx.hypot(dy);
+        if r.is_nan() || r > s.range_m {
+            return false;
+        }
+        if r == 0.0 {
+            return true;
+        }
+        let (sin_h, cos_h) = pose.heading.sin_cos();
+        let forward = cos_h * dx + sin_h * dy;
+        let left = -sin_h * dx + cos_h * dy;
+        left.atan2(forward).abs() <= s.half_angle_deg.to_radians()
+    }
+
+    #[test]
+    fn the_field_of_view_shortcuts_agree_with_the_definition_on_and_off_its_boundary() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut checked = 0;
+        for half_angle_deg in [
+            0.5,
+            30.0,
+            60.0,
+            1.5_f64.to_degrees(),
+            89.999,
+            90.0,
+            100.0,
+            180.0,
+        ] {
+            let settings = SensorSettings {
+                range_m: 60.0,
+                half_angle_deg,
+                ..SensorSettings::default()
+            };
+            let d = Detector::new(&settings).unwrap();
+            for heading in [0.0, 0.3, -2.0, std::f64::consts::PI] {
+                let pose = SensorPose {
+                    x: 12.5,
+                    y: -3.25,
+                    heading,
+                };
+                let view = d.view(pose);
+                let half = half_angle_deg.to_radians();
+                let mut points = vec![(pose.x, pose.y), (f64::NAN, 0.0), (f64::INFINITY, 1.0)];
+                for _ in 0..2000 {
+                    // Anywhere within twice the range, and right on the range's and the
+                    // half-angle's boundary (within a few rounding errors of it).
+                    let r = 120.0 * rng.random::<f64>();
+                    let a = heading + std::f64::consts::TAU * rng.random::<f64>();
+                    points.push((pose.x + r * a.cos(), pose.y + r * a.sin()));
+                    let a = heading + (2.0 * rng.random::<f64>() - 1.0) * half;
+                    let r = 60.0 * (1.0 + 1e-15 * (2.0 * rng.random::<f64>() - 1.0));
+                    points.push((pose.x + r * a.cos(), pose.y + r * a.sin()));
+                    let side = if rng.random::<bool>() { 1.0 } else { -1.0 };
+                    let a =
+                        heading + side * half * (1.0 + 1e-15 * (2.0 * rng.random::<f64>() - 1.0));
+                    let r = 60.0 * rng.random::<f64>();
+                    points.push((pose.x + r * a.cos(), pose.y + r * a.sin()));
+                }
+                for (x, y) in points {
+                    assert_eq!(
+                        view.in_view(x, y),
+                        in_view_by_definition(&settings, pose, x, y),
+                        "{half_angle_deg} degrees, heading {heading}, point ({x}, {y})"
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert_eq!(checked, 8 * 4 * 6003);
+    }
 
     #[test]
     fn inconsistent_or_out_of_range_settings_are_rejected() {

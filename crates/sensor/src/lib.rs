@@ -92,7 +92,7 @@ pub mod tracker;
 pub mod visibility;
 
 pub use conflict::{nearest_conflict, ConflictScene};
-pub use detector::Detector;
+pub use detector::{Detector, View};
 pub use error::SensorError;
 pub use existence::ExistenceModel;
 pub use hypothetical::{hypothetical_objects, lane_state, EgoOnPath, LaneState, Scene};

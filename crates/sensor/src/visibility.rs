@@ -25,30 +25,7 @@ use phantasis_model::{OrientedBox, SensorPose};
 
 /// Whether the segment from `a` to `b` (m) passes through the interior of `bbox`.
 pub fn segment_blocked(a: (f64, f64), b: (f64, f64), bbox: &OrientedBox) -> bool {
-    let (sin_h, cos_h) = bbox.yaw.sin_cos();
-    let local = |p: (f64, f64)| {
-        let (dx, dy) = (p.0 - bbox.x, p.1 - bbox.y);
-        (cos_h * dx + sin_h * dy, -sin_h * dx + cos_h * dy)
-    };
-    let (pa, pb) = (local(a), local(b));
-    let mut lo = f64::NEG_INFINITY;
-    let mut hi = f64::INFINITY;
-    for (p0, p1, half) in [
-        (pa.0, pb.0, 0.5 * bbox.length),
-        (pa.1, pb.1, 0.5 * bbox.width),
-    ] {
-        let d = p1 - p0;
-        if d == 0.0 {
-            if p0.abs() >= half {
-                return false;
-            }
-            continue;
-        }
-        let (t1, t2) = ((-half - p0) / d, (half - p0) / d);
-        lo = lo.max(t1.min(t2));
-        hi = hi.min(t1.max(t2));
-    }
-    lo < hi && lo < 1.0 && hi > 0.0
+    Occluder::new(*bbox).blocks(a, b)
 }
 
 /// Whether the segment from the sensor at `pose` to the point `(x, y)` (m) passes through
@@ -57,6 +34,56 @@ pub fn line_of_sight(pose: SensorPose, x: f64, y: f64, occluders: &[OrientedBox]
     occluders
         .iter()
         .all(|o| !segment_blocked((pose.x, pose.y), (x, y), o))
+}
+
+/// An occluder box with the sine and cosine of its yaw, computed once for the many segment
+/// tests of an episode (the same numbers as computing them in every test).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Occluder {
+    bbox: OrientedBox,
+    sin_h: f64,
+    cos_h: f64,
+}
+
+impl Occluder {
+    /// The occluder `bbox`.
+    pub fn new(bbox: OrientedBox) -> Occluder {
+        let (sin_h, cos_h) = bbox.yaw.sin_cos();
+        Occluder { bbox, sin_h, cos_h }
+    }
+
+    /// Its box.
+    pub fn bbox(&self) -> &OrientedBox {
+        &self.bbox
+    }
+
+    /// Whether the segment from `a` to `b` (m) passes through the box's interior.
+    pub fn blocks(&self, a: (f64, f64), b: (f64, f64)) -> bool {
+        let (bbox, sin_h, cos_h) = (&self.bbox, self.sin_h, self.cos_h);
+        let local = |p: (f64, f64)| {
+            let (dx, dy) = (p.0 - bbox.x, p.1 - bbox.y);
+            (cos_h * dx + sin_h * dy, -sin_h * dx + cos_h * dy)
+        };
+        let (pa, pb) = (local(a), local(b));
+        let mut lo = f64::NEG_INFINITY;
+        let mut hi = f64::INFINITY;
+        for (p0, p1, half) in [
+            (pa.0, pb.0, 0.5 * bbox.length),
+            (pa.1, pb.1, 0.5 * bbox.width),
+        ] {
+            let d = p1 - p0;
+            if d == 0.0 {
+                if p0.abs() >= half {
+                    return false;
+                }
+                continue;
+            }
+            let (t1, t2) = ((-half - p0) / d, (half - p0) / d);
+            lo = lo.max(t1.min(t2));
+            hi = hi.min(t1.max(t2));
+        }
+        lo < hi && lo < 1.0 && hi > 0.0
+    }
 }
 
 /// The nine test points of a box: centre, four corners, four edge midpoints (m).
