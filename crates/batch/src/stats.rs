@@ -25,6 +25,9 @@
 //! Every function is pure and returns `None` where the estimate does not exist (no values,
 //! or one value for an interval), so nothing non-finite reaches a result file.
 
+use std::cell::RefCell;
+use std::collections::HashMap;
+
 use serde::Serialize;
 
 /// The standard normal 0.975 quantile, `Φ⁻¹(0.975)`.
@@ -120,7 +123,7 @@ impl Mean {
             (ss / (n - 1) as f64).sqrt()
         });
         let ci = sd.map(|sd| {
-            let half = student_t_quantile(0.975, (n - 1) as f64) * sd / (n as f64).sqrt();
+            let half = t_975(n - 1) * sd / (n as f64).sqrt();
             Interval {
                 lo: mean - half,
                 hi: mean + half,
@@ -256,6 +259,21 @@ pub fn mcnemar_exact(b: u64, c: u64) -> f64 {
         tail += (ln_choose - ln_half_m).exp();
     }
     (2.0 * tail).min(1.0)
+}
+
+/// `student_t_quantile(0.975, df)`, each `df` computed once per thread (a summary asks for
+/// the same few thousands of times, and each costs a bisection over the incomplete beta
+/// function).
+fn t_975(df: usize) -> f64 {
+    thread_local! {
+        static KNOWN: RefCell<HashMap<usize, f64>> = RefCell::new(HashMap::new());
+    }
+    KNOWN.with(|known| {
+        *known
+            .borrow_mut()
+            .entry(df)
+            .or_insert_with(|| student_t_quantile(0.975, df as f64))
+    })
 }
 
 /// The `p` quantile of Student's t distribution with `df > 0` degrees of freedom, found by
