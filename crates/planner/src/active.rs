@@ -63,6 +63,7 @@
 use crate::band::Band;
 use crate::constraints::{Constraints, Kind};
 use crate::grid::Lin;
+use crate::memo::Memo;
 
 /// Working-set changes before the interior-point solve takes over.
 pub(crate) const MAX_STEPS: usize = 60;
@@ -308,6 +309,8 @@ pub(crate) struct ActiveSet {
     /// (rows, then three per cone) and the data.
     cache_slot: Vec<u32>,
     cache: Vec<f64>,
+    /// `P⁻¹ ∇f` kept across the solves of one factorization of P.
+    memo: Memo,
     /// `x_q`, the point before an update, scratch rows.
     xq: Vec<f64>,
     grad: Vec<f64>,
@@ -349,10 +352,12 @@ const DEPENDENT: f64 = 1e-12;
 impl ActiveSet {
     /// The optimum into `x` and the number of working-set changes, or why there is no
     /// certificate (see the module docs). `p` is P's factorization (exact, no
-    /// regularization); the solve starts from the working set [`ActiveSet::recall`] guessed.
+    /// regularization), `factor` a number that names it (a new one for every new
+    /// factorization: the solved gradients of the last solves are kept while it stays); the
+    /// solve starts from the working set [`ActiveSet::recall`] guessed.
     pub fn solve(
         &mut self,
-        p: &mut Band,
+        (p, factor): (&mut Band, u64),
         obj: &Objective<'_>,
         cons: &Constraints,
         x: &mut Vec<f64>,
@@ -374,6 +379,7 @@ impl ActiveSet {
         self.cache_slot
             .resize(cons.rows.len() + 3 * cons.cones.len(), UNCACHED);
         self.cache.clear();
+        self.memo.keep_for(factor, nvar);
         self.stride = nvar + 3 * cons.cones.len() + 1;
         self.clear_work();
         let mut warm = !self.guess.is_empty();
@@ -736,36 +742,78 @@ impl ActiveSet {
             .count()
     }
 
-    /// The cache slot of `P⁻¹ ∇f` for a row or a cone part, solved on first use: rows by
-    /// index, a cone's parts `(t, u, w)` after every row.
+    /// The cache slot of `P⁻¹ ∇f` for a row or a cone part, solved on first use (or taken
+    /// from the memo): rows by index, a cone's parts `(t, u, w)` after every row.
     fn gradient_slot(&mut self, p: &mut Band, key: usize, lin: &Lin, nvar: usize) -> usize {
+        if let Some(slot) = self.recalled(key, lin, nvar) {
+            return slot;
+        }
         let at = self.cache.len();
         let slot = self.stage(key, lin, nvar);
         if self.cache.len() > at {
             p.solve(&mut self.cache[at..]);
+            self.memo.put(lin, &self.cache[at..]);
         }
         slot
     }
 
-    /// Solves `P⁻¹ ∇f` of every row and cone part of `members` that has none cached yet, side
-    /// by side: the values [`ActiveSet::gradient_slot`] would solve one at a time.
+    /// Solves `P⁻¹ ∇f` of every row and cone part of `members` that has none cached yet (nor
+    /// in the memo), side by side: the values [`ActiveSet::gradient_slot`] would solve one at
+    /// a time.
     fn prefetch(&mut self, p: &mut Band, cons: &Constraints, members: &[Member], nvar: usize) {
+        // The memo's first, so that the gradients left to solve follow each other.
+        self.each_gradient(cons, members, |s, key, lin| {
+            s.recalled(key, lin, nvar);
+        });
         let at = self.cache.len();
+        self.each_gradient(cons, members, |s, key, lin| {
+            s.stage(key, lin, nvar);
+        });
+        if self.cache.len() == at {
+            return;
+        }
+        p.solve_many(&mut self.cache[at..]);
+        let first = at / nvar;
+        self.each_gradient(cons, members, |s, key, lin| {
+            let slot = s.cache_slot[key] as usize;
+            if slot >= first {
+                s.memo.put(lin, &s.cache[slot * nvar..(slot + 1) * nvar]);
+            }
+        });
+    }
+
+    /// `f(self, key, gradient)` for every row and cone part of `members`.
+    fn each_gradient(
+        &mut self,
+        cons: &Constraints,
+        members: &[Member],
+        mut f: impl FnMut(&mut Self, usize, &Lin),
+    ) {
         for &m in members {
             match m {
-                Member::Row(r) => {
-                    self.stage(r, &cons.rows[r].lin, nvar);
-                }
+                Member::Row(r) => f(self, r, &cons.rows[r].lin),
                 Member::Cone(c) => {
                     for (part, lin) in cons.cones[c].parts.iter().enumerate() {
-                        self.stage(part_key(cons, c, part), lin, nvar);
+                        f(self, part_key(cons, c, part), lin);
                     }
                 }
             }
         }
-        if self.cache.len() > at {
-            p.solve_many(&mut self.cache[at..]);
+    }
+
+    /// The slot of `key` if it has one or the memo holds its gradient's `P⁻¹ ∇f` (copied
+    /// into a new slot).
+    fn recalled(&mut self, key: usize, lin: &Lin, nvar: usize) -> Option<usize> {
+        let slot = self.cache_slot[key];
+        if slot != UNCACHED {
+            return Some(slot as usize);
         }
+        let solved = self.memo.get(lin)?;
+        let at = self.cache.len();
+        self.cache.extend_from_slice(solved);
+        let slot = at / nvar;
+        self.cache_slot[key] = u32::try_from(slot).unwrap_or(UNCACHED);
+        Some(slot)
     }
 
     /// The slot of `key`: its cached one, or a new one holding `∇f` of `lin`, to be solved.

@@ -113,6 +113,7 @@ mod constraints;
 mod cost;
 mod grid;
 mod maneuver;
+mod memo;
 mod policies;
 mod risk;
 mod solve;

@@ -367,6 +367,34 @@ fn a_reused_workspace_gives_the_same_plans_as_a_fresh_one() {
 }
 
 #[test]
+fn replans_that_keep_the_factor_and_solved_gradients_match_a_fresh_workspace_bit_for_bit() {
+    // Consecutive replans of one policy keep P (the reference factor and the gradients
+    // solved with it are reused); plan C's weights change with the suspect's existence
+    // probability at k = 3 and back at k = 4 (a new P, a new factor).
+    let mut reused = Workspace::new();
+    for policy in [Policy::C, Policy::A, Policy::B] {
+        for k in 0..6 {
+            let mut r = scene(policy);
+            for o in &mut r.objects {
+                o.mean.iter_mut().for_each(|m| *m -= 0.9 * k as f64);
+            }
+            if k == 3 {
+                r.objects[1].existence = 0.6;
+            }
+            let a = plan(&r, &mut reused).unwrap();
+            let b = plan(&r, &mut Workspace::new()).unwrap();
+            assert_eq!(a.status, "solved");
+            assert_eq!(a.branches.len(), b.branches.len());
+            for (x, y) in a.branches.iter().zip(&b.branches) {
+                let bits = |s: &[f64]| s.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&x.s), bits(&y.s), "{policy:?} replan {k}");
+            }
+            assert_eq!(a.cost.to_bits(), b.cost.to_bits());
+        }
+    }
+}
+
+#[test]
 fn plan_c_reduces_to_plan_a_without_an_uncertain_object_and_weighs_the_most_critical_one() {
     let mut request = scene(Policy::C);
     request.objects.truncate(1);

@@ -2,8 +2,11 @@
 //! Cholesky factorization ([`crate::band`]) kept per layout.
 //!
 //! Its point is the first screening reference and the start of the certified active-set
-//! solve, which reuses the factorization; the factorization's values are refreshed each
-//! replan in place and its order and band are kept while the layout stays the same.
+//! solve, which reuses the factorization; its order and band are kept while the layout stays
+//! the same, and its values are refreshed in place when P (or the regularization) changed
+//! since the last factorization: P depends on the layout and the branch weights only, so
+//! from one replan to the next it is most often the same matrix, bit for bit, and so is its
+//! factor.
 
 use crate::band::Band;
 use crate::grid::Layout;
@@ -22,6 +25,11 @@ pub(super) struct Reference {
     pub band: Option<Band>,
     /// Whether `band` holds a valid factorization of the last solve.
     pub factored: bool,
+    /// The values of P and the regularization that `band` is the factorization of, when it
+    /// holds one.
+    loaded: Option<(Vec<f64>, f64)>,
+    /// Counts the factorizations: names the one `band` holds.
+    pub factor: u64,
 }
 
 impl Reference {
@@ -48,16 +56,32 @@ impl Reference {
         };
         if s.band.as_ref().is_none_or(|b| b.layout != layout) {
             s.band = Some(Band::new(pattern));
+            s.loaded = None;
         }
         let Some(band) = s.band.as_mut() else {
             return false;
         };
-        band.load(&problem.p_nz);
-        if eps > 0.0 {
-            band.shift_diagonal(eps);
-        }
-        if !band.factor() {
-            return false;
+        let same = |(values, shift): &(Vec<f64>, f64)| {
+            shift.to_bits() == eps.to_bits()
+                && values.len() == problem.p_nz.len()
+                && values
+                    .iter()
+                    .zip(&problem.p_nz)
+                    .all(|(a, b)| a.to_bits() == b.to_bits())
+        };
+        if !s.loaded.as_ref().is_some_and(same) {
+            let mut kept = s.loaded.take().map(|(v, _)| v).unwrap_or_default();
+            band.load(&problem.p_nz);
+            if eps > 0.0 {
+                band.shift_diagonal(eps);
+            }
+            s.factor += 1;
+            if !band.factor() {
+                return false;
+            }
+            kept.clear();
+            kept.extend_from_slice(&problem.p_nz);
+            s.loaded = Some((kept, eps));
         }
         s.factored = true;
         s.point

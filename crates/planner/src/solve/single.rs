@@ -110,7 +110,10 @@ fn certify(
         ws.active.recall(family, &request.pinned, pin, &s.cons);
     }
     stats.warm_members = u32::try_from(ws.active.guessed()).unwrap_or(u32::MAX);
-    let steps = ws.active.solve(band, &objective, &s.cons, &mut s.x)?;
+    let factor = ws.reference.factor;
+    let steps = ws
+        .active
+        .solve((band, factor), &objective, &s.cons, &mut s.x)?;
     stats.active_set_steps = u32::try_from(steps).unwrap_or(u32::MAX);
     stats.active_cones = u32::try_from(ws.active.active_cones()).unwrap_or(u32::MAX);
     // The plan's shared points s_P..=s_2P (absolute), which the next plan pins.
