@@ -19,6 +19,7 @@ pub mod perception;
 pub mod plan;
 pub mod prob;
 pub mod time;
+pub mod trig;
 pub mod world;
 
 pub use params::{DetectorRates, PlannerParams, Policy, RatesError, Weighting};

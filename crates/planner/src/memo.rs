@@ -48,35 +48,36 @@ impl Key {
     }
 }
 
-/// The table: for each entry the key it holds, if any, and `P⁻¹ a` of it (`nvar` values).
+/// The table: for each entry the key it holds and the factorization it was solved with, if
+/// any, and `P⁻¹ a` of it (`nvar` values).
 #[derive(Debug, Default)]
 pub(crate) struct Memo {
-    /// The factorization the vectors were solved with, and the number of variables.
+    /// The factorization of the vectors wanted now, and the number of variables.
     factor: u64,
     nvar: usize,
-    keys: Vec<Option<Key>>,
+    keys: Vec<Option<(u64, Key)>>,
     values: Vec<f64>,
 }
 
 impl Memo {
-    /// Empties the table unless it holds vectors of the factorization `factor` of `nvar`
-    /// variables.
+    /// From now on only the vectors of the factorization `factor` of `nvar` variables are
+    /// found (the others are left in place, to be overwritten).
     pub fn keep_for(&mut self, factor: u64, nvar: usize) {
-        if self.factor == factor && self.nvar == nvar && !self.keys.is_empty() {
-            return;
-        }
         self.factor = factor;
-        self.nvar = nvar;
-        self.keys.clear();
-        self.keys.resize(ENTRIES, None);
-        self.values.resize(ENTRIES * nvar, 0.0);
+        if self.nvar != nvar || self.keys.is_empty() {
+            self.nvar = nvar;
+            self.keys.clear();
+            self.keys.resize(ENTRIES, None);
+            self.values.resize(ENTRIES * nvar, 0.0);
+        }
     }
 
     /// `P⁻¹ a` of `lin`'s variable part, if the table holds it.
     pub fn get(&self, lin: &Lin) -> Option<&[f64]> {
         let key = Key::of(lin);
         let e = key.entry();
-        (self.keys.get(e)? == &Some(key)).then(|| &self.values[e * self.nvar..(e + 1) * self.nvar])
+        (self.keys.get(e)? == &Some((self.factor, key)))
+            .then(|| &self.values[e * self.nvar..(e + 1) * self.nvar])
     }
 
     /// Keeps `solved`, `P⁻¹ a` of `lin`'s variable part (in place of what its entry held).
@@ -84,7 +85,7 @@ impl Memo {
         let key = Key::of(lin);
         let e = key.entry();
         if e < self.keys.len() && solved.len() == self.nvar {
-            self.keys[e] = Some(key);
+            self.keys[e] = Some((self.factor, key));
             self.values[e * self.nvar..(e + 1) * self.nvar].copy_from_slice(solved);
         }
     }
@@ -131,7 +132,14 @@ mod tests {
         assert!(memo.get(&a).is_some());
         memo.keep_for(2, 3);
         assert_eq!(memo.get(&a), None);
-        memo.put(&a, &[1.0, 2.0, 3.0]);
+        memo.put(&a, &[7.0, 8.0, 9.0]);
+        assert_eq!(memo.get(&a), Some(&[7.0, 8.0, 9.0][..]));
+        memo.keep_for(1, 3);
+        assert_eq!(
+            memo.get(&a),
+            None,
+            "the entry holds factorization 2's vector now"
+        );
         memo.keep_for(2, 4);
         assert_eq!(memo.get(&a), None);
     }

@@ -18,6 +18,7 @@
 //! same detector draws.
 
 use phantasis_model::time::{micros_to_secs, secs_to_micros};
+use phantasis_model::trig::sin_cos;
 use phantasis_model::{
     EgoState, Micros, ObjectScript, OrientedBox, Origin, PhantomSource, PlanRequest, PlannerParams,
     Policy, SensorPose, Track, TruthObject,
@@ -322,7 +323,8 @@ fn first_overlap(
     scripts.iter().find_map(|script| {
         let plane = object_plane_state(script, t_s, path)?;
         boxes_overlap(&ego_bbox, &plane.bbox).then(|| {
-            let (evx, evy) = (ego.v * ego.yaw.cos(), ego.v * ego.yaw.sin());
+            let (sin, cos) = sin_cos(ego.yaw);
+            let (evx, evy) = (ego.v * cos, ego.v * sin);
             (script.id, (evx - plane.vx_mps).hypot(evy - plane.vy_mps))
         })
     })

@@ -33,6 +33,7 @@
 //! when a different ego motion changes what is in view: plans compared on the same seed see
 //! the same detector draws (common random numbers).
 
+use phantasis_model::trig::sin_cos;
 use phantasis_model::{Detection, OrientedBox, Origin, SensorPose, SensorSettings, TruthObject};
 use rand::Rng;
 use rand_distr::{Distribution, Poisson, StandardNormal};
@@ -146,7 +147,7 @@ impl Detector {
 
     /// The sensor at `pose`, for the visibility tests of one cycle.
     pub fn view(&self, pose: SensorPose) -> View<'_> {
-        let (sin_h, cos_h) = pose.heading.sin_cos();
+        let (sin_h, cos_h) = sin_cos(pose.heading);
         View {
             detector: self,
             pose,

@@ -11,11 +11,12 @@
 //! translation along one of the axes that separates them). **Touching counts as overlap**:
 //! [`boxes_overlap`] is `separation <= 0`, so boxes that share an edge or a corner collide.
 
+use phantasis_model::trig::sin_cos;
 use phantasis_model::OrientedBox;
 
 /// Half extent of `b` projected on the unit axis (nx, ny), m.
 fn radius(b: &OrientedBox, nx: f64, ny: f64) -> f64 {
-    let (c, s) = (b.yaw.cos(), b.yaw.sin());
+    let (s, c) = sin_cos(b.yaw);
     0.5 * b.length * (nx * c + ny * s).abs() + 0.5 * b.width * (-nx * s + ny * c).abs()
 }
 
@@ -25,7 +26,7 @@ pub fn separation(a: &OrientedBox, b: &OrientedBox) -> f64 {
     let (dx, dy) = (b.x - a.x, b.y - a.y);
     let mut gap = f64::NEG_INFINITY;
     for yaw in [a.yaw, b.yaw] {
-        let (c, s) = (yaw.cos(), yaw.sin());
+        let (s, c) = sin_cos(yaw);
         for (nx, ny) in [(c, s), (-s, c)] {
             let g = (nx * dx + ny * dy).abs() - radius(a, nx, ny) - radius(b, nx, ny);
             gap = gap.max(g);

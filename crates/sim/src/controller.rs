@@ -42,6 +42,7 @@
 //! the steering of the circle through the rear axle, tangent to the heading, through the
 //! goal. On a constant-curvature path it holds the path exactly in steady state.
 
+use phantasis_model::trig::sin_cos;
 use phantasis_model::{ControllerParams, EgoState, VehicleParams};
 
 use crate::error::{finite, non_negative, positive, SimError};
@@ -325,7 +326,7 @@ impl Controller {
         let (s_rear, _) = path.project(state.x, state.y);
         let (gx, gy) = path.point(s_rear + lookahead);
         let (dx, dy) = (gx - state.x, gy - state.y);
-        let (c, s) = (state.yaw.cos(), state.yaw.sin());
+        let (s, c) = sin_cos(state.yaw);
         let (along, left) = (c * dx + s * dy, -s * dx + c * dy);
         let dist = along.hypot(left);
         if dist <= 0.0 {

@@ -34,6 +34,7 @@
 //! `atan2(ḋ, ṡ (1 - κ_g d))` while the object moves faster than [`MOVING_SPEED_MPS`], else
 //! the path heading.
 
+use phantasis_model::trig::sin_cos;
 use phantasis_model::{LateralMotion, ObjectScript, OrientedBox, PhantomSource, SpeedProfile};
 
 use crate::error::{finite, non_negative, positive, SimError};
@@ -257,7 +258,7 @@ pub fn plane_state(
     } else {
         psi
     };
-    let (c, s) = (psi.cos(), psi.sin());
+    let (s, c) = sin_cos(psi);
     PlaneState {
         bbox: OrientedBox {
             x,

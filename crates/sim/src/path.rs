@@ -22,6 +22,14 @@
 //! signed distance to it, positive to the left of the direction of travel. On a polyline the
 //! nearest point may be a vertex (a point outside a corner); `d` is then the distance to the
 //! vertex, signed by the side. Ties go to the smaller `s`.
+//!
+//! A path of many pieces (a polyline's chords) is searched in blocks of [`BLOCK`] pieces,
+//! each with a circle around it: a block whose circle is farther from the point than the
+//! nearest piece of the last projection (by more than [`PRUNE_MARGIN_M`]) holds no piece as
+//! near as that one and is skipped, which leaves the answer as the search of every piece
+//! gives it. The piece of the last look-up by arc length is tried first in the same way.
+
+use std::cell::Cell;
 
 use phantasis_model::{PathFrame, PathSpec};
 
@@ -35,6 +43,15 @@ const DUPLICATE_POINT_M: f64 = 1e-9;
 
 /// Curvatures smaller than this in magnitude are treated as straight, 1/m (radius 1e9 m).
 const STRAIGHT_CURVATURE_1PM: f64 = 1e-9;
+
+/// Pieces per block of the projection's search; a path of at most this many pieces is
+/// searched piece by piece.
+const BLOCK: usize = 8;
+
+/// A block is skipped when its circle is farther than this beyond the distance to the
+/// nearest known piece, m: far more than the rounding of distances on a road (1e-10 m at
+/// coordinates of 1e6 m).
+const PRUNE_MARGIN_M: f64 = 1e-6;
 
 /// One straight segment or circular arc of a path.
 #[derive(Debug, Clone, PartialEq)]
@@ -168,14 +185,69 @@ enum CurvatureProfile {
     Vertices(Vec<f64>),
 }
 
+/// A circle around a block of consecutive pieces: every point of them lies within `radius`
+/// of the centre (m).
+#[derive(Debug, Clone, PartialEq)]
+struct Block {
+    cx: f64,
+    cy: f64,
+    radius: f64,
+}
+
+impl Block {
+    /// The circle around `pieces` centred on the mean of their middle points: a point of a
+    /// piece lies within half its length (of arc) of its middle point.
+    fn around(pieces: &[Piece]) -> Block {
+        let mids: Vec<(f64, f64)> = pieces.iter().map(|p| p.point(0.5 * p.len)).collect();
+        let n = mids.len() as f64;
+        let cx = mids.iter().map(|m| m.0).sum::<f64>() / n;
+        let cy = mids.iter().map(|m| m.1).sum::<f64>() / n;
+        let radius = pieces
+            .iter()
+            .zip(&mids)
+            .map(|(p, m)| (m.0 - cx).hypot(m.1 - cy) + 0.5 * p.len)
+            .fold(0.0, f64::max);
+        // Grown by a relative 1e-12 for the rounding of the sums above.
+        Block {
+            cx,
+            cy,
+            radius: radius * (1.0 + 1e-12) + 1e-12 * (cx.abs() + cy.abs()),
+        }
+    }
+}
+
+/// Where the last look-ups ended: the piece of the last nearest point and of the last arc
+/// length, which only decide where a search starts, never its answer; and the last
+/// projection, point and answer, for the same point asked again (the ego's front bumper is
+/// projected by the loop and by the controller in each step).
+#[derive(Debug, Clone, Default)]
+struct Hints {
+    nearest: Cell<usize>,
+    piece: Cell<usize>,
+    projection: Cell<Option<Projection>>,
+}
+
+/// A projection: the point's bits and its `(s, d)`.
+type Projection = ((u64, u64), (f64, f64));
+
+impl PartialEq for Hints {
+    /// Hints are no part of the path.
+    fn eq(&self, _: &Hints) -> bool {
+        true
+    }
+}
+
 /// The ego's reference path, arc-length parametrized; see the module docs for the geometry.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReferencePath {
     pieces: Vec<Piece>,
+    /// The circles of the projection's blocks (none for a path of at most [`BLOCK`] pieces).
+    blocks: Vec<Block>,
     length_m: f64,
     curvature: CurvatureProfile,
     /// The end point (m), and the end tangent's `(cos, sin)`, kept for the end ray.
     end: ((f64, f64), (f64, f64)),
+    hints: Hints,
 }
 
 impl ReferencePath {
@@ -230,11 +302,18 @@ impl ReferencePath {
     fn of_pieces(pieces: Vec<Piece>, length_m: f64, curvature: CurvatureProfile) -> Self {
         let last = &pieces[pieces.len() - 1];
         let end = (last.point(last.len), last.heading_cos_sin(last.len));
+        let blocks = if pieces.len() > BLOCK {
+            pieces.chunks(BLOCK).map(Block::around).collect()
+        } else {
+            Vec::new()
+        };
         ReferencePath {
             pieces,
+            blocks,
             length_m,
             curvature,
             end,
+            hints: Hints::default(),
         }
     }
 
@@ -290,7 +369,23 @@ impl ReferencePath {
 
     /// Index of the piece that holds arc length `s` (the first for s < 0, the last for s > L).
     fn piece_index(&self, s: f64) -> usize {
-        self.pieces.partition_point(|p| p.s0 <= s).saturating_sub(1)
+        // The last piece, or the one after it, when it holds s: the answer of the search,
+        // the last piece whose start is at most s.
+        let holds = |k: usize| {
+            self.pieces.get(k).is_some_and(|p| p.s0 <= s)
+                && self.pieces.get(k + 1).is_none_or(|next| next.s0 > s)
+        };
+        let hint = self.hints.piece.get();
+        if holds(hint) {
+            return hint;
+        }
+        let k = if holds(hint + 1) {
+            hint + 1
+        } else {
+            self.pieces.partition_point(|p| p.s0 <= s).saturating_sub(1)
+        };
+        self.hints.piece.set(k);
+        k
     }
 
     fn first(&self) -> &Piece {
@@ -382,6 +477,19 @@ impl ReferencePath {
     /// Projects (x, y) to (s, d), m: the nearest point of the extended path (see the module
     /// docs); `d` positive to the left.
     pub fn project(&self, x: f64, y: f64) -> (f64, f64) {
+        let point = (x.to_bits(), y.to_bits());
+        if let Some((last, answer)) = self.hints.projection.get() {
+            if last == point {
+                return answer;
+            }
+        }
+        let answer = self.search(x, y);
+        self.hints.projection.set(Some((point, answer)));
+        answer
+    }
+
+    /// [`ReferencePath::project`]'s search.
+    fn search(&self, x: f64, y: f64) -> (f64, f64) {
         // Start ray: s <= 0 along the start tangent.
         let first = self.first();
         let (c0, s0) = (first.cos0, first.sin0);
@@ -393,14 +501,34 @@ impl ReferencePath {
         let mut best_on: Option<(&Piece, f64)> = None;
         let mut best_heading = (c0, s0);
         let mut best_foot = (fx, fy);
-        for p in &self.pieces {
-            let (sigma, d2, foot) = p.nearest(x, y);
-            if d2 < best_d2 {
-                best_s = p.s0 + sigma;
-                best_d2 = d2;
-                best_on = Some((p, sigma));
-                best_foot = foot;
+        // Blocks farther than the last projection's piece are skipped (module docs).
+        let reach = if self.blocks.is_empty() {
+            f64::INFINITY
+        } else {
+            let hint = &self.pieces[self.hints.nearest.get().min(self.pieces.len() - 1)];
+            hint.nearest(x, y).1.min(best_d2).sqrt() + PRUNE_MARGIN_M
+        };
+        let mut best_k = None;
+        for (b, chunk) in self.pieces.chunks(BLOCK).enumerate() {
+            if let Some(block) = self.blocks.get(b) {
+                let gap = (x - block.cx).hypot(y - block.cy) - block.radius;
+                if gap > reach {
+                    continue;
+                }
             }
+            for (k, p) in chunk.iter().enumerate() {
+                let (sigma, d2, foot) = p.nearest(x, y);
+                if d2 < best_d2 {
+                    best_s = p.s0 + sigma;
+                    best_d2 = d2;
+                    best_on = Some((p, sigma));
+                    best_foot = foot;
+                    best_k = Some(b * BLOCK + k);
+                }
+            }
+        }
+        if let Some(k) = best_k {
+            self.hints.nearest.set(k);
         }
         if let Some((p, sigma)) = best_on {
             best_heading = p.heading_cos_sin(sigma);
@@ -453,6 +581,98 @@ mod tests {
 
     fn close(a: f64, b: f64, tol: f64) -> bool {
         (a - b).abs() <= tol
+    }
+
+    /// [`ReferencePath::project`] as the module docs define it: every piece searched.
+    fn project_by_full_search(path: &ReferencePath, x: f64, y: f64) -> (f64, f64) {
+        let first = path.first();
+        let (c0, s0) = (first.cos0, first.sin0);
+        let along = ((x - first.x0) * c0 + (y - first.y0) * s0).min(0.0);
+        let (fx, fy) = (first.x0 + along * c0, first.y0 + along * s0);
+        let (mut best_s, mut best_d2) = (along, (x - fx).powi(2) + (y - fy).powi(2));
+        let (mut best_heading, mut best_foot) = ((c0, s0), (fx, fy));
+        for p in &path.pieces {
+            let (sigma, d2, foot) = p.nearest(x, y);
+            if d2 < best_d2 {
+                (best_s, best_d2, best_foot) = (p.s0 + sigma, d2, foot);
+                best_heading = p.heading_cos_sin(sigma);
+            }
+        }
+        let ((xe, ye), (ce, se)) = path.end;
+        let over = ((x - xe) * ce + (y - ye) * se).max(0.0);
+        let (ex, ey) = (xe + over * ce, ye + over * se);
+        let d2 = (x - ex).powi(2) + (y - ey).powi(2);
+        if d2 < best_d2 {
+            (best_s, best_d2, best_heading, best_foot) =
+                (path.length_m + over, d2, (ce, se), (ex, ey));
+        }
+        let cross = best_heading.0 * (y - best_foot.1) - best_heading.1 * (x - best_foot.0);
+        let dist = best_d2.sqrt();
+        (best_s, if cross < 0.0 { -dist } else { dist })
+    }
+
+    #[test]
+    fn the_block_search_and_the_hints_give_the_answers_of_the_full_searches() {
+        // A bend of 2° chords (as blind_curve's), a zigzag that doubles back near itself
+        // (ties and far blocks), and a short path of one block.
+        let bend: Vec<[f64; 2]> = std::iter::once([0.0, 0.0])
+            .chain((0..=45).map(|k| {
+                let a = (2.0 * k as f64).to_radians();
+                [50.0 + 30.0 * a.sin(), 30.0 - 30.0 * a.cos()]
+            }))
+            .chain(std::iter::once([80.0, 230.0]))
+            .collect();
+        let zigzag: Vec<[f64; 2]> = (0..40)
+            .map(|k| [3.0 * k as f64, if k % 2 == 0 { 0.0 } else { 2.0 }])
+            .collect();
+        let short = vec![[0.0, 0.0], [10.0, 0.0], [20.0, 5.0]];
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut uniform = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut projected = 0;
+        for points in [bend, zigzag, short] {
+            let path = ReferencePath::new(&PathSpec::Polyline { points }).unwrap();
+            let (lo, hi) = (-20.0, path.length_m() + 20.0);
+            for _ in 0..20_000 {
+                // Near the path (where the ego is), on it, and anywhere around it, in an
+                // order that jumps, so the hints are now right and now wrong.
+                let s = lo + (hi - lo) * uniform();
+                let d = match projected % 3 {
+                    0 => 0.0,
+                    1 => 4.0 * (uniform() - 0.5),
+                    _ => 200.0 * (uniform() - 0.5),
+                };
+                let (x, y) = path.point_offset(s, d);
+                let got = path.project(x, y);
+                let want = project_by_full_search(&path, x, y);
+                assert_eq!(
+                    (got.0.to_bits(), got.1.to_bits()),
+                    (want.0.to_bits(), want.1.to_bits()),
+                    "({x}, {y}): {got:?} against {want:?}"
+                );
+                let k = path.piece_index(s);
+                assert_eq!(
+                    k,
+                    path.pieces.partition_point(|p| p.s0 <= s).saturating_sub(1)
+                );
+                projected += 1;
+            }
+            // Right at the vertices and a hair either side, each after a look-up in the
+            // piece before (the hint then names it or the one after it).
+            let by_search = |s: f64| path.pieces.partition_point(|p| p.s0 <= s).saturating_sub(1);
+            for k in 1..path.pieces.len() {
+                let s0 = path.pieces[k].s0;
+                for s in [s0, s0 - 1e-12, s0 + 1e-12, f64::NAN] {
+                    path.piece_index(0.5 * (path.pieces[k - 1].s0 + s0));
+                    assert_eq!(path.piece_index(s), by_search(s), "at {s}");
+                }
+            }
+        }
+        assert_eq!(projected, 60_000);
     }
 
     fn assert_proj(path: &ReferencePath, x: f64, y: f64, s: f64, d: f64) {

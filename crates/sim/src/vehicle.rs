@@ -21,6 +21,7 @@
 //!   `a = 0` for the rest of the step. Each RK4 step thus sees a smooth speed, so the scheme
 //!   keeps its order away from the stopping instant.
 
+use phantasis_model::trig::{sin_cos, tan};
 use phantasis_model::{EgoState, OrientedBox, VehicleParams};
 
 use crate::error::{finite, non_negative, positive, SimError};
@@ -153,11 +154,8 @@ fn rk4_pose(
 ) -> [f64; 3] {
     let f = |t: f64, q: [f64; 3]| -> [f64; 3] {
         let v = speed(t);
-        [
-            v * q[2].cos(),
-            v * q[2].sin(),
-            v * steer(t).tan() / wheelbase_m,
-        ]
+        let (sin, cos) = sin_cos(q[2]);
+        [v * cos, v * sin, v * tan(steer(t)) / wheelbase_m]
     };
     let add =
         |q: [f64; 3], k: [f64; 3], c: f64| [q[0] + c * k[0], q[1] + c * k[1], q[2] + c * k[2]];
@@ -257,16 +255,18 @@ pub fn step(
 /// heading.
 pub fn front_bumper(state: &EgoState, params: &VehicleParams) -> (f64, f64) {
     let r = params.rear_axle_to_front_m;
-    (state.x + r * state.yaw.cos(), state.y + r * state.yaw.sin())
+    let (sin, cos) = sin_cos(state.yaw);
+    (state.x + r * cos, state.y + r * sin)
 }
 
 /// The ego's body: a box of the vehicle's length and width along the heading, centred at
 /// the rear axle plus `rear_axle_to_front - length/2` along the heading.
 pub fn ego_box(state: &EgoState, params: &VehicleParams) -> OrientedBox {
     let off = params.rear_axle_to_front_m - 0.5 * params.length_m;
+    let (sin, cos) = sin_cos(state.yaw);
     OrientedBox {
-        x: state.x + off * state.yaw.cos(),
-        y: state.y + off * state.yaw.sin(),
+        x: state.x + off * cos,
+        y: state.y + off * sin,
         yaw: state.yaw,
         length: params.length_m,
         width: params.width_m,
