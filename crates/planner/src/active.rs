@@ -1225,10 +1225,8 @@ mod tests {
             // A speed row far beyond its bound: another kind, never a gap row's neighbour.
             rows.push(row(i, -100.0, Kind::SpeedMax, i));
         }
-        let cons = Constraints {
-            rows,
-            cones: Vec::new(),
-        };
+        let mut cons = Constraints::default();
+        cons.rows = rows;
         let excess = |i: usize| x[i] / (1.0 + x[i].abs());
         for working in [None, Some(2)] {
             let mut in_rows = vec![false; cons.rows.len()];

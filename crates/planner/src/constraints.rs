@@ -100,6 +100,36 @@ pub(crate) struct Constraints {
     pub rows: Vec<Row>,
     /// Cones, in emission order.
     pub cones: Vec<Cone>,
+    /// What the kinematic rows at the start of `rows` were built for, if they are.
+    kinematics: Option<Kinematics>,
+}
+
+/// The kinematic rows of every branch as [`Constraints::start`] built them: the layout and
+/// parameters (bits) they are a function of, and how many rows they are. Of the pins they
+/// depend on through their constants only.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Kinematics {
+    layout: Layout,
+    /// `ts`, `v_max`, `a_max`, `a_min` and the tail's deceleration, bits.
+    params: [u64; 5],
+    rows: usize,
+}
+
+impl Kinematics {
+    fn of(layout: Layout, params: &PlannerParams, tail_decel: f64, rows: usize) -> Kinematics {
+        let p = [
+            params.ts,
+            params.v_max,
+            params.a_max,
+            params.a_min,
+            tail_decel,
+        ];
+        Kinematics {
+            layout,
+            params: p.map(f64::to_bits),
+            rows,
+        }
+    }
 }
 
 /// The lower bound `lo_i = mean_i - k · std_i` of an object relative to the origin, m.
@@ -163,6 +193,16 @@ fn gap_lin(layout: Layout, frame: &Frame, branch: usize, params: &PlannerParams,
     Lin::new(layout, frame, branch, &terms)
 }
 
+/// The bound of the row `-a_i <= decel`: the tail's deceleration for an acceleration that
+/// reaches into a branch's tail (`i >= 2P - 1`), else `-a_min`.
+fn accel_min_bound(layout: Layout, i: usize, params: &PlannerParams, tail_decel: f64) -> f64 {
+    if i + 1 >= 2 * layout.pin {
+        tail_decel
+    } else {
+        -params.a_min
+    }
+}
+
 impl Row {
     /// `lin(x) - upper` (positive when violated) and the scale of its relative tolerance,
     /// `1 + |terms of lin at x| + |upper|`.
@@ -174,10 +214,60 @@ impl Row {
 }
 
 impl Constraints {
-    /// Empties both lists, keeping their memory.
-    pub fn clear(&mut self) {
-        self.rows.clear();
+    /// Starts the rows of a new problem with the kinematic rows of every branch
+    /// ([`Constraints::kinematic`]). When the last problem started with the same layout and
+    /// parameters, its rows are kept and only their constants and bounds written again: the
+    /// same numbers as building them anew.
+    pub fn start(
+        &mut self,
+        layout: Layout,
+        frame: &Frame,
+        params: &PlannerParams,
+        tail_decel: f64,
+    ) {
         self.cones.clear();
+        if let Some(k) = self.kinematics {
+            if k == Kinematics::of(layout, params, tail_decel, k.rows) && self.rows.len() >= k.rows
+            {
+                self.rows.truncate(k.rows);
+                self.refresh_kinematic(layout, frame, params, tail_decel);
+                return;
+            }
+        }
+        self.rows.clear();
+        for branch in 0..layout.branches {
+            self.kinematic(layout, frame, branch, params, tail_decel);
+        }
+        self.kinematics = Some(Kinematics::of(layout, params, tail_decel, self.rows.len()));
+    }
+
+    /// The constants and bounds of the kinematic rows [`Constraints::start`] kept, for the
+    /// pins of `frame`.
+    fn refresh_kinematic(
+        &mut self,
+        layout: Layout,
+        frame: &Frame,
+        params: &PlannerParams,
+        tail_decel: f64,
+    ) {
+        let ts = params.ts;
+        let (k1, k2) = (1.0 / ts, 1.0 / (ts * ts));
+        for row in &mut self.rows {
+            let (branch, i) = row.at;
+            let constant = |terms: &[(usize, f64)]| Lin::constant_of(layout, frame, branch, terms);
+            let speed = || constant(&[(i + 1, k1), (i, -k1)]);
+            let accel = || constant(&[(i + 2, k2), (i + 1, -2.0 * k2), (i, k2)]);
+            (row.lin.constant, row.upper) = match row.kind {
+                Kind::SpeedMax => (speed(), params.v_max),
+                Kind::SpeedMin => (0.0 - speed(), 0.0),
+                Kind::AccelMax => (accel(), params.a_max),
+                Kind::AccelMin => (
+                    0.0 - accel(),
+                    accel_min_bound(layout, i, params, tail_decel),
+                ),
+                _ => continue,
+            };
+        }
     }
 
     /// Adds a row with at least one free point; a later branch's row on shared points only
@@ -228,13 +318,8 @@ impl Constraints {
                 &[(i + 2, k2), (i + 1, -2.0 * k2), (i, k2)],
             );
             self.push(layout, a, params.a_max, Kind::AccelMax, (branch, i));
-            let neg = a.negated();
-            let decel = if i + 1 >= 2 * layout.pin {
-                tail_decel
-            } else {
-                -params.a_min
-            };
-            self.push(layout, neg, decel, Kind::AccelMin, (branch, i));
+            let decel = accel_min_bound(layout, i, params, tail_decel);
+            self.push(layout, a.negated(), decel, Kind::AccelMin, (branch, i));
         }
     }
 
@@ -574,6 +659,59 @@ impl std::fmt::Display for Infeasible {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every number of a row, bit for bit.
+    fn row_bits(r: &Row) -> (Vec<u64>, Vec<usize>, u64, u64, Kind, (usize, usize)) {
+        let coefs = r.lin.coefs[..r.lin.len]
+            .iter()
+            .map(|c| c.to_bits())
+            .collect();
+        let cols = r.lin.cols[..r.lin.len].to_vec();
+        (
+            coefs,
+            cols,
+            r.lin.constant.to_bits(),
+            r.upper.to_bits(),
+            r.kind,
+            r.at,
+        )
+    }
+
+    #[test]
+    fn kept_kinematic_rows_refreshed_for_new_pins_are_the_rows_built_anew() {
+        let params = PlannerParams::default();
+        let (n, pin) = (params.n, params.pin);
+        let layout = Layout {
+            n,
+            pin,
+            branches: 2,
+        };
+        let frame = |v: f64, a: f64| {
+            let pins: Vec<f64> = (0..=pin)
+                .map(|k| 3.0 + v * k as f64 * params.ts + a * (k * k) as f64)
+                .collect();
+            Frame::new(&pins, params.ts)
+        };
+        let mut kept = Constraints::default();
+        kept.start(layout, &frame(10.0, 0.01), &params, 3.0);
+        kept.rows.push(kept.rows[0]);
+        for (v, a) in [(12.5, -0.02), (0.0, 0.0), (7.0, 0.013)] {
+            let f = frame(v, a);
+            kept.start(layout, &f, &params, 3.0);
+            let mut fresh = Constraints::default();
+            for branch in 0..2 {
+                fresh.kinematic(layout, &f, branch, &params, 3.0);
+            }
+            assert_eq!(kept.rows.len(), fresh.rows.len());
+            for (a, b) in kept.rows.iter().zip(&fresh.rows) {
+                assert_eq!(row_bits(a), row_bits(b));
+            }
+        }
+        // Another tail deceleration builds them anew.
+        kept.start(layout, &frame(9.0, 0.0), &params, 2.0);
+        let last = kept.rows.last().unwrap();
+        assert_eq!((last.kind, last.upper), (Kind::AccelMin, 2.0));
+    }
 
     #[test]
     fn the_stop_bound_holds_when_a_lead_brakes_right_after_the_observation() {

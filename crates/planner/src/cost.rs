@@ -35,6 +35,40 @@ pub(crate) struct Residual {
     pub weight: f64,
     /// The residual, affine in the variables.
     pub lin: Lin,
+    /// Its branch, support index and derivative (1 speed, 2 acceleration, 3 jerk).
+    at: (usize, usize, usize),
+}
+
+/// The terms `(point, coefficient)` of the finite difference of `order` (1 speed,
+/// 2 acceleration, 3 jerk) at support index `i`, and how many there are.
+fn stencil(order: usize, i: usize, ts: f64) -> ([(usize, f64); 4], usize) {
+    let (k1, k2, k3) = (1.0 / ts, 1.0 / (ts * ts), 1.0 / (ts * ts * ts));
+    match order {
+        1 => ([(i + 1, k1), (i, -k1), (0, 0.0), (0, 0.0)], 2),
+        2 => ([(i + 2, k2), (i + 1, -2.0 * k2), (i, k2), (0, 0.0)], 3),
+        _ => (
+            [(i + 3, k3), (i + 2, -3.0 * k3), (i + 1, 3.0 * k3), (i, -k3)],
+            4,
+        ),
+    }
+}
+
+/// The residual of `order` at support index `i` of a branch, `v_i - v_ref`, `a_i` or `j_i`.
+fn residual_lin(
+    layout: Layout,
+    frame: &Frame,
+    branch: usize,
+    order: usize,
+    i: usize,
+    params: &PlannerParams,
+) -> Lin {
+    let (terms, len) = stencil(order, i, params.ts);
+    let lin = Lin::new(layout, frame, branch, &terms[..len]);
+    if order == 1 {
+        lin.plus(-params.v_ref)
+    } else {
+        lin
+    }
 }
 
 /// Appends the residuals of one branch's cost, scaled by `branch_weight`; residuals of
@@ -47,41 +81,67 @@ pub(crate) fn residuals(
     branch_weight: f64,
     out: &mut Vec<Residual>,
 ) {
-    let ts = params.ts;
-    let (k1, k2, k3) = (1.0 / ts, 1.0 / (ts * ts), 1.0 / (ts * ts * ts));
     for i in 0..=layout.n - 4 {
-        let stencils: [(f64, Lin); 3] = [
-            (
-                params.w_v,
-                Lin::new(layout, frame, branch, &[(i + 1, k1), (i, -k1)]).plus(-params.v_ref),
-            ),
-            (
-                params.w_a,
-                Lin::new(
-                    layout,
-                    frame,
-                    branch,
-                    &[(i + 2, k2), (i + 1, -2.0 * k2), (i, k2)],
-                ),
-            ),
-            (
-                params.w_j,
-                Lin::new(
-                    layout,
-                    frame,
-                    branch,
-                    &[(i + 3, k3), (i + 2, -3.0 * k3), (i + 1, 3.0 * k3), (i, -k3)],
-                ),
-            ),
-        ];
-        for (w, lin) in stencils {
+        for (order, w) in [(1, params.w_v), (2, params.w_a), (3, params.w_j)] {
+            let lin = residual_lin(layout, frame, branch, order, i, params);
             if lin.len > 0 {
                 out.push(Residual {
                     weight: w * branch_weight,
                     lin,
+                    at: (branch, i, order),
                 });
             }
         }
+    }
+}
+
+/// The residuals of every branch of a problem, and what they were built for.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Residuals {
+    /// The residuals, branch after branch.
+    pub list: Vec<Residual>,
+    /// The layout, the cost's parameters (`ts`, `w_v`, `w_a`, `w_j`, `v_ref`) and the branch
+    /// weights (bits) of `list`.
+    built: Option<(Layout, [u64; 5], [u64; 2])>,
+}
+
+impl Residuals {
+    /// The residuals of every branch with its weight in `weights` (one per branch of
+    /// `layout`, at most two). When the last ones were built for the same layout, parameters
+    /// and weights, they are kept and only their constants written again for the pins of
+    /// `frame` (the same numbers as building them anew): true then, and P is the same.
+    pub fn build(
+        &mut self,
+        layout: Layout,
+        frame: &Frame,
+        params: &PlannerParams,
+        weights: &[f64],
+    ) -> bool {
+        let p = [params.ts, params.w_v, params.w_a, params.w_j, params.v_ref].map(f64::to_bits);
+        let mut w = [0; 2];
+        for (k, weight) in w.iter_mut().zip(weights) {
+            *k = weight.to_bits();
+        }
+        let key = Some((layout, p, w));
+        if self.built == key && weights.len() <= 2 {
+            for r in &mut self.list {
+                let (branch, i, order) = r.at;
+                let (terms, len) = stencil(order, i, params.ts);
+                let constant = Lin::constant_of(layout, frame, branch, &terms[..len]);
+                r.lin.constant = if order == 1 {
+                    constant + -params.v_ref
+                } else {
+                    constant
+                };
+            }
+            return true;
+        }
+        self.list.clear();
+        for (branch, &weight) in weights.iter().enumerate() {
+            residuals(layout, frame, branch, params, weight, &mut self.list);
+        }
+        self.built = (weights.len() <= 2).then_some((layout, p, w));
+        false
     }
 }
 
@@ -188,6 +248,20 @@ impl Slots {
     }
 }
 
+/// Fills `q` (resized) with `q = 2 Σ w e g`: the same numbers as [`assemble`]'s, when P is
+/// known already.
+pub(crate) fn assemble_q(pattern: &Pattern, residuals: &[Residual], q: &mut Vec<f64>) {
+    q.clear();
+    q.resize(pattern.layout.nvar(), 0.0);
+    for r in residuals {
+        let lin = &r.lin;
+        let w2 = 2.0 * r.weight;
+        for (ca, ga) in lin.terms() {
+            q[ca] += w2 * lin.constant * ga;
+        }
+    }
+}
+
 /// Fills `nzval` and `q` (resized) with `P = 2 Σ w g gᵀ` (upper triangle) and `q = 2 Σ w e g`.
 pub(crate) fn assemble(
     pattern: &Pattern,
@@ -234,6 +308,69 @@ mod tests {
             .collect();
         let expect = params.w_v * (params.n - 3) as f64;
         assert!((branch_cost(&s, &params) - expect).abs() < 1e-9);
+    }
+
+    #[test]
+    fn kept_residuals_refreshed_for_new_pins_are_the_residuals_built_anew() {
+        let params = PlannerParams::default();
+        let layout = Layout {
+            n: params.n,
+            pin: params.pin,
+            branches: 2,
+        };
+        let pins = |v: f64| -> Vec<f64> {
+            (0..=params.pin)
+                .map(|k| 1.0 + v * k as f64 * params.ts)
+                .collect()
+        };
+        let bits = |r: &Residual| {
+            let l = &r.lin;
+            let c: Vec<u64> = l.coefs[..l.len].iter().map(|c| c.to_bits()).collect();
+            (
+                r.weight.to_bits(),
+                l.cols[..l.len].to_vec(),
+                c,
+                l.constant.to_bits(),
+            )
+        };
+        let mut kept = Residuals::default();
+        assert!(!kept.build(
+            layout,
+            &Frame::new(&pins(10.0), params.ts),
+            &params,
+            &[0.3, 0.7]
+        ));
+        for v in [12.5, 0.0, 3.25] {
+            let frame = Frame::new(&pins(v), params.ts);
+            assert!(kept.build(layout, &frame, &params, &[0.3, 0.7]));
+            let mut fresh = Vec::new();
+            residuals(layout, &frame, 0, &params, 0.3, &mut fresh);
+            residuals(layout, &frame, 1, &params, 0.7, &mut fresh);
+            assert_eq!(kept.list.len(), fresh.len());
+            for (a, b) in kept.list.iter().zip(&fresh) {
+                assert_eq!(bits(a), bits(b));
+            }
+            // q alone is assemble's q.
+            let pattern = Pattern::new(layout);
+            let (mut nz, mut q, mut q_only) = (Vec::new(), Vec::new(), Vec::new());
+            assemble(&pattern, &fresh, &mut Slots::default(), &mut nz, &mut q);
+            assemble_q(&pattern, &kept.list, &mut q_only);
+            assert_eq!(
+                q.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                q_only.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+            );
+        }
+        // Other weights: built anew.
+        let frame = Frame::new(&pins(5.0), params.ts);
+        assert!(!kept.build(layout, &frame, &params, &[0.4, 0.6]));
+        let mut fresh = Vec::new();
+        residuals(layout, &frame, 0, &params, 0.4, &mut fresh);
+        residuals(layout, &frame, 1, &params, 0.6, &mut fresh);
+        assert!(kept
+            .list
+            .iter()
+            .zip(&fresh)
+            .all(|(a, b)| bits(a) == bits(b)));
     }
 
     #[test]

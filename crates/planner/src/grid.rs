@@ -241,20 +241,33 @@ impl Lin {
             len: 0,
             cols: [0; 4],
             coefs: [0.0; 4],
-            constant: 0.0,
+            constant: Lin::constant_of(layout, frame, branch, terms),
         };
         for &(i, c) in terms {
-            match layout.col(branch, i) {
-                None => lin.constant += c * frame.pinned_rel[i],
-                Some(col) => {
-                    lin.constant += c * frame.base(i);
-                    lin.cols[lin.len] = col;
-                    lin.coefs[lin.len] = c;
-                    lin.len += 1;
-                }
+            if let Some(col) = layout.col(branch, i) {
+                lin.cols[lin.len] = col;
+                lin.coefs[lin.len] = c;
+                lin.len += 1;
             }
         }
         lin
+    }
+
+    /// The constant part of [`Lin::new`]'s function: the pinned points' terms and the
+    /// extrapolation of the free ones, summed in the order of `terms`.
+    #[inline]
+    pub fn constant_of(
+        layout: Layout,
+        frame: &Frame,
+        branch: usize,
+        terms: &[(usize, f64)],
+    ) -> f64 {
+        terms
+            .iter()
+            .fold(0.0, |constant, &(i, c)| match layout.col(branch, i) {
+                None => constant + c * frame.pinned_rel[i],
+                Some(_) => constant + c * frame.base(i),
+            })
     }
 
     /// A single variable with coefficient `c`.

@@ -8,9 +8,10 @@
 
 use clarabel::algebra::CscMatrix;
 use phantasis_model::{Maneuver, PlanRequest};
+use smallvec::SmallVec;
 
 use crate::constraints::Constraints;
-use crate::cost::{self, Pattern, Residual};
+use crate::cost::{self, Pattern, Residuals};
 use crate::grid::{Frame, Layout, Lin};
 use crate::policies::Setup;
 use crate::risk::{self, RiskTerm};
@@ -33,7 +34,10 @@ pub(super) struct Problem {
     /// The sparsity pattern of P (upper triangle), rebuilt when the layout changes.
     pub pattern: Option<Pattern>,
     /// The cost's residuals (eq. 1 of every branch, weighted).
-    pub residuals: Vec<Residual>,
+    pub residuals: Residuals,
+    /// Whether `p_nz` holds P of the residuals as [`cost::assemble`] fills it (their
+    /// weights and coefficients are those of its last call, and nothing was added since).
+    p_current: bool,
     /// Every row and cone.
     pub cons: Constraints,
     /// The risk terms (none when `w_r = 0`).
@@ -76,14 +80,12 @@ impl Problem {
     ) {
         let params = &request.params;
         let s = self;
-        s.residuals.clear();
-        s.cons.clear();
         s.risk.clear();
-        for (branch, spec) in setup.branches.iter().enumerate() {
-            cost::residuals(layout, frame, branch, params, spec.weight, &mut s.residuals);
-            s.cons
-                .kinematic(layout, frame, branch, params, setup.tail_decel);
+        let weights: SmallVec<[f64; 2]> = setup.branches.iter().map(|b| b.weight).collect();
+        if !s.residuals.build(layout, frame, params, &weights) {
+            s.p_current = false;
         }
+        s.cons.start(layout, frame, params, setup.tail_decel);
         for (branch, spec) in setup.branches.iter().enumerate() {
             for &(k, from) in &spec.real {
                 s.cons
@@ -119,9 +121,16 @@ impl Problem {
         let Some(pattern) = s.pattern.as_ref() else {
             return;
         };
-        cost::assemble(pattern, &s.residuals, &mut s.slots, &mut s.p_nz, &mut s.q);
+        let residuals = &s.residuals.list;
+        if s.p_current && s.p_nz.len() == pattern.nnz() {
+            cost::assemble_q(pattern, residuals, &mut s.q);
+        } else {
+            cost::assemble(pattern, residuals, &mut s.slots, &mut s.p_nz, &mut s.q);
+            s.p_current = true;
+        }
         if let Some(center) = center {
             risk::convexify(&s.risk, center, pattern, &mut s.p_nz, &mut s.q);
+            s.p_current = false;
         }
     }
 

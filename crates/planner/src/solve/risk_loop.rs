@@ -25,7 +25,7 @@ pub(super) fn risk_loop(ip: &mut Interior<'_>, request: &PlanRequest, layout: La
     let params = &request.params;
     let base_rows = ip.problem.cons.rows.len();
     let true_objective =
-        |s: &Problem, x: &[f64]| cost::objective(&s.residuals, x) + risk::value(&s.risk, x);
+        |s: &Problem, x: &[f64]| cost::objective(&s.residuals.list, x) + risk::value(&s.risk, x);
     let mut x = ip.problem.x.clone();
     let mut objective = true_objective(ip.problem, &x);
     let mut delta = params.trust_region;
