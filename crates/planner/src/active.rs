@@ -61,7 +61,7 @@
 //! multipliers) and is not solved again.
 
 use crate::band::Band;
-use crate::constraints::{Constraints, Kind};
+use crate::constraints::{Cone, Constraints, Kind, Row};
 use crate::grid::Lin;
 use crate::memo::Memo;
 
@@ -326,6 +326,16 @@ pub(crate) struct ActiveSet {
     clock: u64,
 }
 
+/// What is known of a point's feasibility before [`ActiveSet::certified`] checks it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Scanned {
+    /// Nothing: every row and cone is checked.
+    None,
+    /// A step's scan for violated rows and cones found none outside the working set at this
+    /// very point.
+    Others,
+}
+
 /// Where Newton's method on a working set with cones starts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Start {
@@ -456,8 +466,11 @@ impl ActiveSet {
                 }
             }
             if self.candidates.is_empty() {
-                self.canonical(p, obj, cons, x, nvar, step == 0);
-                return if self.certified(obj, cons, x) {
+                // The scan above found every other row and cone satisfied at x; the
+                // canonical point, if there is one, is certified in full.
+                return if self.canonical(p, obj, cons, x, nvar, step == 0)
+                    || self.certified(obj, cons, x, Scanned::Others)
+                {
                     Ok(step)
                 } else {
                     Err(NoCertificate::Kkt)
@@ -519,10 +532,11 @@ impl ActiveSet {
 
     /// The point of the final working set alone: the factor of its rows built again in
     /// sorted order and, with cones, Newton's method from the unconstrained minimizer
-    /// (see the module docs); the search's point stays when that does not certify. Nothing
-    /// to do when the factor was built in sorted order and there is no cone, or the working
-    /// set is the `first` one solved (the guess, from the unconstrained minimizer with zero
-    /// multipliers, as the canonical solve would start).
+    /// (see the module docs); true when that point is certified, else the search's point
+    /// (and working set and multipliers) stays. Nothing to do when the factor was built in
+    /// sorted order and there is no cone, or the working set is the `first` one solved (the
+    /// guess, from the unconstrained minimizer with zero multipliers, as the canonical solve
+    /// would start).
     fn canonical(
         &mut self,
         p: &mut Band,
@@ -531,9 +545,9 @@ impl ActiveSet {
         x: &mut [f64],
         nvar: usize,
         first: bool,
-    ) {
+    ) -> bool {
         if self.lead_sorted && (self.cones.is_empty() || first) {
-            return;
+            return false;
         }
         self.last_x.clear();
         self.last_x.extend_from_slice(x);
@@ -552,15 +566,16 @@ impl ActiveSet {
             && self
                 .solve_working(p, obj, cons, x, Start::Canonical)
                 .is_ok()
-            && self.certified(obj, cons, x)
+            && self.certified(obj, cons, x, Scanned::None)
         {
-            return;
+            return true;
         }
         x.copy_from_slice(&self.last_x);
         self.work.clear();
         self.work.extend_from_slice(&self.last_work);
         self.mult.clear();
         self.mult.extend_from_slice(&self.last_mult);
+        false
     }
 
     /// Adds a row or cone to the working set; for a row, extends the factor of
@@ -702,18 +717,34 @@ impl ActiveSet {
 
     /// The KKT certificate at `x`: every row and cone satisfied, every multiplier
     /// nonnegative, every member active, stationarity.
-    fn certified(&mut self, obj: &Objective<'_>, cons: &Constraints, x: &[f64]) -> bool {
+    fn certified(
+        &mut self,
+        obj: &Objective<'_>,
+        cons: &Constraints,
+        x: &[f64],
+        scanned: Scanned,
+    ) -> bool {
         let floor = dual_floor(&self.mult);
-        let feasible = cons.rows.iter().all(|row| {
+        let row_holds = |row: &Row| {
             let over = row.lin.eval(x) - row.upper;
             over <= 0.0 || {
                 let (excess, scale) = row.excess(x);
                 excess / scale <= FEAS_TOL
             }
-        }) && cons.cones.iter().all(|cone| {
+        };
+        let cone_holds = |cone: &Cone| {
             let (g, scale) = cone_value(&cone.parts, x);
             cone.parts[0].eval(x) >= 0.0 && g / (1.0 + scale) <= FEAS_TOL
-        });
+        };
+        let feasible = match scanned {
+            Scanned::None => cons.rows.iter().all(row_holds) && cons.cones.iter().all(cone_holds),
+            // A row or cone outside the working set that the step's scan let pass holds:
+            // the scan's test at the same point is this one.
+            Scanned::Others => self.work.iter().all(|m| match *m {
+                Member::Row(r) => row_holds(&cons.rows[r]),
+                Member::Cone(c) => cone_holds(&cons.cones[c]),
+            }),
+        };
         feasible
             && self.mult.iter().all(|&l| l >= floor)
             && self.members_active(cons, x)

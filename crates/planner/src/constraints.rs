@@ -570,6 +570,16 @@ impl Constraints {
             .map(|(_, excess, what)| format!("solution violates {what} by {excess:.3e}"))
     }
 
+    /// [`Constraints::violation`] of a point the active-set certificate accepted, which
+    /// holds every row to a thousandth of [`CHECK_TOL`] already: only its cones are checked
+    /// (the certificate bounds a cone's `u² + w² - t²`, which lets a point within a few
+    /// hundredths of a millimetre of the apex pass that this test does not).
+    pub fn certified_violation(&self, x: &[f64]) -> Option<String> {
+        self.exceeded_cones(x)
+            .next()
+            .map(|(_, excess, what)| format!("solution violates {what} by {excess:.3e}"))
+    }
+
     /// Every row, then every cone, that `x` exceeds by more than [`CHECK_TOL`] relative to
     /// the magnitude of its terms (or where the excess is not a number), in order: the row's
     /// kind (`None` for a cone), the excess, and where it is in words.
@@ -595,7 +605,15 @@ impl Constraints {
                 (Some(row.kind), excess, place)
             })
         });
-        let cones = self.cones.iter().filter_map(move |cone| {
+        rows.chain(self.exceeded_cones(x))
+    }
+
+    /// The cones of [`Constraints::exceeded`].
+    fn exceeded_cones<'a>(
+        &'a self,
+        x: &'a [f64],
+    ) -> impl Iterator<Item = (Option<Kind>, f64, Place)> + 'a {
+        self.cones.iter().filter_map(move |cone| {
             let [t, u1, u2] = cone.parts.map(|p| p.eval(x));
             let excess = u1.hypot(u2) - t;
             let scale = 1.0 + t.abs() + u1.hypot(u2);
@@ -606,8 +624,7 @@ impl Constraints {
                 };
                 (None, excess, place)
             })
-        });
-        rows.chain(cones)
+        })
     }
 }
 

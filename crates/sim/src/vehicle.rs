@@ -152,17 +152,23 @@ fn rk4_pose(
     speed: impl Fn(f64) -> f64,
     steer: impl Fn(f64) -> f64,
 ) -> [f64; 3] {
-    let f = |t: f64, q: [f64; 3]| -> [f64; 3] {
+    // The speed and the steering's tangent at the step's three times, each once (the
+    // midpoint's serve k2 and k3).
+    let at = |t: f64| {
         let v = speed(t);
+        (v, v * tan(steer(t)) / wheelbase_m)
+    };
+    let f = |(v, yaw_rate): (f64, f64), q: [f64; 3]| -> [f64; 3] {
         let (sin, cos) = sin_cos(q[2]);
-        [v * cos, v * sin, v * tan(steer(t)) / wheelbase_m]
+        [v * cos, v * sin, yaw_rate]
     };
     let add =
         |q: [f64; 3], k: [f64; 3], c: f64| [q[0] + c * k[0], q[1] + c * k[1], q[2] + c * k[2]];
-    let k1 = f(t0, pose);
-    let k2 = f(t0 + 0.5 * h, add(pose, k1, 0.5 * h));
-    let k3 = f(t0 + 0.5 * h, add(pose, k2, 0.5 * h));
-    let k4 = f(t0 + h, add(pose, k3, h));
+    let mid = at(t0 + 0.5 * h);
+    let k1 = f(at(t0), pose);
+    let k2 = f(mid, add(pose, k1, 0.5 * h));
+    let k3 = f(mid, add(pose, k2, 0.5 * h));
+    let k4 = f(at(t0 + h), add(pose, k3, h));
     let mut out = pose;
     for i in 0..3 {
         out[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);

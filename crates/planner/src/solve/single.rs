@@ -255,7 +255,13 @@ fn plan_setup(
     if !ip.problem.risk.is_empty() {
         iterations += risk_loop(&mut ip, request, layout);
     }
-    if let Some(reason) = ws.problem.cons.violation(&ws.problem.x, &names) {
+    let cons = &ws.problem.cons;
+    let violation = if certified {
+        cons.certified_violation(&ws.problem.x)
+    } else {
+        cons.violation(&ws.problem.x, &names)
+    };
+    if let Some(reason) = violation {
         return plan_z_result(request, Some(reason), iterations);
     }
     stats.path = path;
