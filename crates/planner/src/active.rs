@@ -611,10 +611,11 @@ impl ActiveSet {
                 }
                 // Forward substitution with the factor.
                 for j in 0..k {
-                    let mut v = self.row[j];
-                    for l in 0..j {
-                        v -= self.lead_l[j * st + l] * self.row[l];
-                    }
+                    let l_j = &self.lead_l[j * st..j * st + j];
+                    let v = l_j
+                        .iter()
+                        .zip(&self.row[..j])
+                        .fold(self.row[j], |v, (l, r)| v - l * r);
                     self.row[j] = v / self.lead_l[j * st + j];
                 }
                 let pivot = diag - self.row.iter().map(|v| v * v).sum::<f64>();
@@ -658,12 +659,10 @@ impl ActiveSet {
                     self.row.push(self.lead_l[i * st + p]);
                 }
                 for i in p + 1..k {
-                    for j in 0..p {
-                        self.lead_l[(i - 1) * st + j] = self.lead_l[i * st + j];
-                    }
-                    for j in p + 1..=i {
-                        self.lead_l[(i - 1) * st + j - 1] = self.lead_l[i * st + j];
-                    }
+                    // Row i moves up a row, without its column p.
+                    self.lead_l.copy_within(i * st..i * st + p, (i - 1) * st);
+                    self.lead_l
+                        .copy_within(i * st + p + 1..=i * st + i, (i - 1) * st + p);
                 }
                 // Rank-one update of the trailing block (rows and columns p..k-1) by Givens
                 // rotations. The factor after a drop guides the search; the answer is solved
@@ -917,8 +916,11 @@ impl ActiveSet {
                     let scale = sign * lin.eval(x);
                     e.add(lin, scale);
                     let from = self.cache_slot[part_key(cons, c, part)] as usize * nvar;
-                    for t in 0..nvar {
-                        self.border_z[at + t] += scale * self.cache[from + t];
+                    for (b, z) in self.border_z[at..at + nvar]
+                        .iter_mut()
+                        .zip(&self.cache[from..from + nvar])
+                    {
+                        *b += scale * z;
                     }
                 }
                 self.border_f.push(e.dot(x) - cone_value(parts, x).0);
@@ -943,10 +945,13 @@ impl ActiveSet {
             for t in 0..m {
                 let zt = &self.border_z[t * nvar..(t + 1) * nvar];
                 for j in 0..k {
-                    let mut v = terms_dot(&cons.rows[self.lead[j]].lin, zt);
-                    for l in 0..j {
-                        v -= self.lead_l[j * st + l] * self.border_b[t * k + l];
-                    }
+                    let l_j = &self.lead_l[j * st..j * st + j];
+                    let v = l_j
+                        .iter()
+                        .zip(&self.border_b[t * k..t * k + j])
+                        .fold(terms_dot(&cons.rows[self.lead[j]].lin, zt), |v, (l, b)| {
+                            v - l * b
+                        });
                     self.border_b[t * k + j] = v / self.lead_l[j * st + j];
                 }
             }
@@ -969,10 +974,11 @@ impl ActiveSet {
             }
             // Solve [L 0; Bᵀ Lb] [y; w] = [g; h], then the transposed system.
             for j in 0..k {
-                let mut v = self.g[j];
-                for l in 0..j {
-                    v -= self.lead_l[j * st + l] * self.g[l];
-                }
+                let l_j = &self.lead_l[j * st..j * st + j];
+                let v = l_j
+                    .iter()
+                    .zip(&self.g[..j])
+                    .fold(self.g[j], |v, (l, g)| v - l * g);
                 self.g[j] = v / self.lead_l[j * st + j];
             }
             for t in 0..m {
@@ -1005,8 +1011,8 @@ impl ActiveSet {
             for j in 0..k {
                 let at = self.cache_slot[self.lead[j]] as usize * nvar;
                 let nu = self.g[j];
-                for t in 0..nvar {
-                    self.xq[t] -= nu * self.cache[at + t];
+                for (v, z) in self.xq.iter_mut().zip(&self.cache[at..at + nvar]) {
+                    *v -= nu * z;
                 }
             }
             for t in 0..m {
