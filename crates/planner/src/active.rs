@@ -27,7 +27,8 @@
 //! `μ > 0`, a row whose curvature `2μ ξ²` enters as `1/(2μ)` on the border's diagonal (the
 //! Woodbury identity in bordered form: the cones' curvature is of rank one each). `P⁻¹` of
 //! every row's and cone part's gradient is solved once per solve, when it is first needed
-//! (a guess's and a batch's side by side), and kept: a step costs small dense updates, not
+//! (a guess's and a batch's side by side), and kept, across the solves of one factorization
+//! of P too ([`crate::memo`]): a step costs small dense updates, not
 //! new factorizations (without cones, a step whose multipliers drop a member computes no
 //! point). Every row is a linear function of at most four variables, whatever it
 //! expresses: the solve knows rows only by their terms and bounds.
@@ -42,8 +43,9 @@
 //! point is returned only when the KKT conditions of the full problem hold: every row and
 //! cone satisfied to a thousandth of the acceptance tolerance, every multiplier nonnegative,
 //! the members of the working set active, and the stationarity residual `Px + q + Σ λ_r a_r +
-//! Σ μ_c ∇G_c(x)` below [`STAT_TOL`] relative to the gradient's terms. The problem is convex,
-//! so that point is its optimum. Anything else (dependent rows, Newton not converging, no
+//! Σ μ_c ∇G_c(x)` below [`STAT_TOL`] relative to the gradient's terms (the rows and cones
+//! outside the working set are those the last step's scan found satisfied at the same
+//! point, by the same test). The problem is convex, so that point is its optimum. Anything else (dependent rows, Newton not converging, no
 //! certificate within [`MAX_STEPS`] changes) is a [`NoCertificate`] and the interior-point
 //! solve takes over.
 //!

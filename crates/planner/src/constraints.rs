@@ -253,8 +253,8 @@ impl Constraints {
         let ts = params.ts;
         let (k1, k2) = (1.0 / ts, 1.0 / (ts * ts));
         for row in &mut self.rows {
-            let (branch, i) = row.at;
-            let constant = |terms: &[(usize, f64)]| Lin::constant_of(layout, frame, branch, terms);
+            let i = row.at.1;
+            let constant = |terms: &[(usize, f64)]| Lin::constant_of(layout, frame, terms);
             let speed = || constant(&[(i + 1, k1), (i, -k1)]);
             let accel = || constant(&[(i + 2, k2), (i + 1, -2.0 * k2), (i, k2)]);
             (row.lin.constant, row.upper) = match row.kind {

@@ -125,9 +125,9 @@ impl Residuals {
         let key = Some((layout, p, w));
         if self.built == key && weights.len() <= 2 {
             for r in &mut self.list {
-                let (branch, i, order) = r.at;
+                let (_, i, order) = r.at;
                 let (terms, len) = stencil(order, i, params.ts);
-                let constant = Lin::constant_of(layout, frame, branch, &terms[..len]);
+                let constant = Lin::constant_of(layout, frame, &terms[..len]);
                 r.lin.constant = if order == 1 {
                     constant + -params.v_ref
                 } else {

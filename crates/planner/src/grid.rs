@@ -241,7 +241,7 @@ impl Lin {
             len: 0,
             cols: [0; 4],
             coefs: [0.0; 4],
-            constant: Lin::constant_of(layout, frame, branch, terms),
+            constant: Lin::constant_of(layout, frame, terms),
         };
         for &(i, c) in terms {
             if let Some(col) = layout.col(branch, i) {
@@ -256,18 +256,15 @@ impl Lin {
     /// The constant part of [`Lin::new`]'s function: the pinned points' terms and the
     /// extrapolation of the free ones, summed in the order of `terms`.
     #[inline]
-    pub fn constant_of(
-        layout: Layout,
-        frame: &Frame,
-        branch: usize,
-        terms: &[(usize, f64)],
-    ) -> f64 {
-        terms
-            .iter()
-            .fold(0.0, |constant, &(i, c)| match layout.col(branch, i) {
-                None => constant + c * frame.pinned_rel[i],
-                Some(_) => constant + c * frame.base(i),
-            })
+    pub fn constant_of(layout: Layout, frame: &Frame, terms: &[(usize, f64)]) -> f64 {
+        // Point i is pinned (it has no column in any branch) exactly when i <= P.
+        terms.iter().fold(0.0, |constant, &(i, c)| {
+            if i <= layout.pin {
+                constant + c * frame.pinned_rel[i]
+            } else {
+                constant + c * frame.base(i)
+            }
+        })
     }
 
     /// A single variable with coefficient `c`.

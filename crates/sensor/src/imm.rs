@@ -130,10 +130,7 @@ impl Imm {
         let mut modes = self.modes;
         let mut log_w = [f64::NEG_INFINITY; 2];
         for (j, g) in self.modes.iter().enumerate() {
-            let (Some((x, p)), Some(ll)) = (
-                kalman::update(&g.x, &g.p, z, r),
-                kalman::log_likelihood(&g.x, &g.p, z, r),
-            ) else {
+            let Some(((x, p), ll)) = kalman::update_and_log_likelihood(&g.x, &g.p, z, r) else {
                 continue;
             };
             modes[j] = Gaussian { x, p };

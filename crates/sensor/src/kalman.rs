@@ -17,7 +17,7 @@
 //! interacting multiple model ([`imm`](crate::imm)), uses the full 4-D innovation
 //! `ν = z - x`, `S = P + R`: `ln N(ν; 0, S) = -(νᵀ S⁻¹ ν + ln det S + 4 ln 2π) / 2`.
 
-use nalgebra::{Matrix2, Matrix4, Vector2, Vector4};
+use nalgebra::{Cholesky, Matrix2, Matrix4, Vector2, Vector4, U4};
 
 /// Kalman state (x, y, vx, vy): m, m, m/s, m/s.
 pub type State = Vector4<f64>;
@@ -65,14 +65,39 @@ pub fn predict(x: &State, p: &Covariance, dt_s: f64, accel_noise_mps2: f64) -> (
 /// Update with a full measurement `z` (position and velocity) of covariance `r`.
 /// `None` when the innovation covariance is not positive definite.
 pub fn update(x: &State, p: &Covariance, z: &State, r: &Covariance) -> Option<(State, Covariance)> {
-    let s = p + r;
-    let chol = s.cholesky()?;
+    let chol = (p + r).cholesky()?;
+    Some(update_with(&chol, x, p, z, r))
+}
+
+/// [`update`] and [`log_likelihood`] of one measurement, from one factorization of `P + R`
+/// (the same numbers as each alone).
+pub fn update_and_log_likelihood(
+    x: &State,
+    p: &Covariance,
+    z: &State,
+    r: &Covariance,
+) -> Option<((State, Covariance), f64)> {
+    let chol = (p + r).cholesky()?;
+    Some((
+        update_with(&chol, x, p, z, r),
+        log_likelihood_with(&chol, x, z),
+    ))
+}
+
+/// [`update`] with the factor of `S = P + R`.
+fn update_with(
+    chol: &Cholesky<f64, U4>,
+    x: &State,
+    p: &Covariance,
+    z: &State,
+    r: &Covariance,
+) -> (State, Covariance) {
     // K = P S⁻¹ (H = I), computed as (S⁻¹ Pᵀ)ᵀ with P symmetric.
     let k = chol.solve(p).transpose();
     let x_new = x + k * (z - x);
     let i_k = Matrix4::identity() - k;
     let p_new = i_k * p * i_k.transpose() + k * r * k.transpose();
-    Some((x_new, symmetrize(&p_new)))
+    (x_new, symmetrize(&p_new))
 }
 
 /// The log-likelihood `ln N(z - x; 0, P + R)` of a full measurement `z` (position and
@@ -80,10 +105,15 @@ pub fn update(x: &State, p: &Covariance, z: &State, r: &Covariance) -> Option<(S
 /// not positive definite.
 pub fn log_likelihood(x: &State, p: &Covariance, z: &State, r: &Covariance) -> Option<f64> {
     let chol = (p + r).cholesky()?;
+    Some(log_likelihood_with(&chol, x, z))
+}
+
+/// [`log_likelihood`] with the factor of `P + R`.
+fn log_likelihood_with(chol: &Cholesky<f64, U4>, x: &State, z: &State) -> f64 {
     let nu = z - x;
     let d2 = nu.dot(&chol.solve(&nu));
     let ln_det: f64 = chol.l_dirty().diagonal().iter().map(|v| 2.0 * v.ln()).sum();
-    Some(-0.5 * (d2 + ln_det + 4.0 * std::f64::consts::TAU.ln()))
+    -0.5 * (d2 + ln_det + 4.0 * std::f64::consts::TAU.ln())
 }
 
 /// The squared Mahalanobis distance of a measured position `(zx, zy)` from the predicted
