@@ -10,7 +10,7 @@
 #   results/ablation/                   scripts/ablation.sh
 #   results/baseline.json               phantasis regress --update (the regression gate)
 #
-# README's numbers are then restated from these files by hand. About 7 minutes on 2 cores
+# README's numbers are then restated from these files by hand. About 5 minutes on 2 cores
 # with --threads 2.
 #
 # Usage: scripts/results.sh [extra flags for every `phantasis mc` and `sweep`, e.g. --threads 2]
