@@ -127,7 +127,7 @@ mod tests {
         memo.put(&zero, &[4.0, 5.0, 6.0]);
         assert_eq!(memo.get(&lin(&[1], &[-0.0], 0.0)), None);
         assert_eq!(memo.get(&zero), Some(&[4.0, 5.0, 6.0][..]));
-        // The same factorization keeps the table; another one empties it.
+        // The same factorization keeps the table; another one hides what it holds.
         memo.keep_for(1, 3);
         assert!(memo.get(&a).is_some());
         memo.keep_for(2, 3);

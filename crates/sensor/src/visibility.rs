@@ -52,11 +52,6 @@ impl Occluder {
         Occluder { bbox, sin_h, cos_h }
     }
 
-    /// Its box.
-    pub fn bbox(&self) -> &OrientedBox {
-        &self.bbox
-    }
-
     /// Whether the segment from `a` to `b` (m) passes through the box's interior.
     pub fn blocks(&self, a: (f64, f64), b: (f64, f64)) -> bool {
         let (bbox, sin_h, cos_h) = (&self.bbox, self.sin_h, self.cos_h);
