@@ -13,8 +13,8 @@
 //! Memory: an episode's frames live only while its metrics are computed; the batch keeps one
 //! [`RunRow`] per run (its metrics, draws and replan-time histogram), collected in job order
 //! straight into one vector, so it grows linearly with the runs: about 0.9 KB per row
-//! (`phantasis mc` of the eight shipped scenarios at `--threads 1`: peak RSS 15.5 MB at 100
-//! runs, 22.4 MB at 400, 35.4 MB at 1000). The row files stream to disk.
+//! (`phantasis mc` of the eight shipped scenarios at `--threads 1 --log-worst 0`: peak RSS
+//! 15.6 MB at 100 runs, 23.2 MB at 400, 35.5 MB at 1000). The row files stream to disk.
 //!
 //! Robustness: the per-run function is a parameter of [`run_batch`] (the command line passes
 //! [`simulate`]); a run that returns an error or panics becomes a failed row with its seed
