@@ -258,6 +258,34 @@ fn peak(cons: &Constraints, in_rows: &[bool], x: &[f64], r: usize, e: f64) -> bo
     })
 }
 
+/// A row's excess over its bound at `x` relative to the scale of [`Row::excess`] when it is
+/// beyond the bound; else its (non-positive) excess, whose scale does not matter.
+fn row_excess(row: &Row, x: &[f64]) -> f64 {
+    let over = row.lin.eval(x) - row.upper;
+    if over <= 0.0 {
+        return over;
+    }
+    let (excess, scale) = row.excess(x);
+    excess / scale
+}
+
+/// A cone's relative excess `G / (1 + t² + u² + w²)` at `x`; 1 when `t < 0` (`G <= 0` with
+/// `t >= 0`: a point with `t < 0` violates the cone outright).
+fn cone_excess(parts: &[Lin; 3], x: &[f64]) -> f64 {
+    let (g, scale) = cone_value(parts, x);
+    if parts[0].eval(x) < 0.0 {
+        1.0
+    } else {
+        g / (1.0 + scale)
+    }
+}
+
+/// Whether a row or cone of relative excess `e` counts as satisfied ([`FEAS_TOL`]; never
+/// when `e` is not a number).
+fn holds(e: f64) -> bool {
+    e <= FEAS_TOL
+}
+
 /// `G(x) = u² + w² - t²` of a cone and its scale `t² + u² + w²`.
 fn cone_value(parts: &[Lin; 3], x: &[f64]) -> (f64, f64) {
     let [t, u, w] = parts.map(|p| p.eval(x));
@@ -444,14 +472,8 @@ impl ActiveSet {
                 if self.in_rows[r] {
                     continue;
                 }
-                // The scale only matters for a row beyond its bound.
-                let over = row.lin.eval(x) - row.upper;
-                if over <= 0.0 {
-                    continue;
-                }
-                let (excess, scale) = row.excess(x);
-                let e = excess / scale;
-                if e > FEAS_TOL || e.is_nan() {
+                let e = row_excess(row, x);
+                if !holds(e) {
                     self.candidates.push((Member::Row(r), e));
                 }
             }
@@ -459,11 +481,8 @@ impl ActiveSet {
                 if self.in_cones[c] {
                     continue;
                 }
-                let (g, scale) = cone_value(&cone.parts, x);
-                // G <= 0 with t >= 0; a point with t < 0 violates the cone outright.
-                let t = cone.parts[0].eval(x);
-                let e = if t < 0.0 { 1.0 } else { g / (1.0 + scale) };
-                if e > FEAS_TOL || e.is_nan() {
+                let e = cone_excess(&cone.parts, x);
+                if !holds(e) {
                     self.candidates.push((Member::Cone(c), e));
                 }
             }
@@ -726,21 +745,12 @@ impl ActiveSet {
         scanned: Scanned,
     ) -> bool {
         let floor = dual_floor(&self.mult);
-        let row_holds = |row: &Row| {
-            let over = row.lin.eval(x) - row.upper;
-            over <= 0.0 || {
-                let (excess, scale) = row.excess(x);
-                excess / scale <= FEAS_TOL
-            }
-        };
-        let cone_holds = |cone: &Cone| {
-            let (g, scale) = cone_value(&cone.parts, x);
-            cone.parts[0].eval(x) >= 0.0 && g / (1.0 + scale) <= FEAS_TOL
-        };
+        let row_holds = |row: &Row| holds(row_excess(row, x));
+        let cone_holds = |cone: &Cone| holds(cone_excess(&cone.parts, x));
         let feasible = match scanned {
             Scanned::None => cons.rows.iter().all(row_holds) && cons.cones.iter().all(cone_holds),
             // A row or cone outside the working set that the step's scan let pass holds:
-            // the scan's test at the same point is this one.
+            // the scan's test at the same point is this one (`holds`).
             Scanned::Others => self.work.iter().all(|m| match *m {
                 Member::Row(r) => row_holds(&cons.rows[r]),
                 Member::Cone(c) => cone_holds(&cons.cones[c]),

@@ -29,7 +29,7 @@
 
 use phantasis_model::{ObjectPrediction, PlannerParams};
 
-use crate::grid::{Frame, Layout, Lin};
+use crate::grid::{stencil, Frame, Layout, Lin};
 
 /// Relative tolerance of the solution check.
 pub(crate) const CHECK_TOL: f64 = 1e-6;
@@ -250,13 +250,13 @@ impl Constraints {
         params: &PlannerParams,
         tail_decel: f64,
     ) {
-        let ts = params.ts;
-        let (k1, k2) = (1.0 / ts, 1.0 / (ts * ts));
         for row in &mut self.rows {
             let i = row.at.1;
-            let constant = |terms: &[(usize, f64)]| Lin::constant_of(layout, frame, terms);
-            let speed = || constant(&[(i + 1, k1), (i, -k1)]);
-            let accel = || constant(&[(i + 2, k2), (i + 1, -2.0 * k2), (i, k2)]);
+            let constant = |order: usize| {
+                let (terms, len) = stencil(order, i, params.ts);
+                Lin::constant_of(layout, frame, &terms[..len])
+            };
+            let (speed, accel) = (|| constant(1), || constant(2));
             (row.lin.constant, row.upper) = match row.kind {
                 Kind::SpeedMax => (speed(), params.v_max),
                 Kind::SpeedMin => (0.0 - speed(), 0.0),
@@ -303,20 +303,17 @@ impl Constraints {
         params: &PlannerParams,
         tail_decel: f64,
     ) {
-        let ts = params.ts;
-        let (k1, k2) = (1.0 / ts, 1.0 / (ts * ts));
+        let difference = |order: usize, i: usize| {
+            let (terms, len) = stencil(order, i, params.ts);
+            Lin::new(layout, frame, branch, &terms[..len])
+        };
         for i in layout.pin..=layout.n - 2 {
-            let v = Lin::new(layout, frame, branch, &[(i + 1, k1), (i, -k1)]);
+            let v = difference(1, i);
             self.push(layout, v, params.v_max, Kind::SpeedMax, (branch, i));
             self.push(layout, v.negated(), 0.0, Kind::SpeedMin, (branch, i));
         }
         for i in layout.pin - 1..=layout.n - 3 {
-            let a = Lin::new(
-                layout,
-                frame,
-                branch,
-                &[(i + 2, k2), (i + 1, -2.0 * k2), (i, k2)],
-            );
+            let a = difference(2, i);
             self.push(layout, a, params.a_max, Kind::AccelMax, (branch, i));
             let decel = accel_min_bound(layout, i, params, tail_decel);
             self.push(layout, a.negated(), decel, Kind::AccelMin, (branch, i));
@@ -565,9 +562,7 @@ impl Constraints {
     /// The first row or cone violated at x by more than [`CHECK_TOL`] relative to the
     /// magnitude of its terms, described in words.
     pub fn violation(&self, x: &[f64], names: &[&'static str]) -> Option<String> {
-        self.exceeded(x, names)
-            .next()
-            .map(|(_, excess, what)| format!("solution violates {what} by {excess:.3e}"))
+        first_violation(self.exceeded(x, names))
     }
 
     /// [`Constraints::violation`] of a point the active-set certificate accepted, which
@@ -575,9 +570,7 @@ impl Constraints {
     /// (the certificate bounds a cone's `u² + w² - t²`, which lets a point within a few
     /// hundredths of a millimetre of the apex pass that this test does not).
     pub fn certified_violation(&self, x: &[f64]) -> Option<String> {
-        self.exceeded_cones(x)
-            .next()
-            .map(|(_, excess, what)| format!("solution violates {what} by {excess:.3e}"))
+        first_violation(self.exceeded_cones(x))
     }
 
     /// Every row, then every cone, that `x` exceeds by more than [`CHECK_TOL`] relative to
@@ -626,6 +619,15 @@ impl Constraints {
             })
         })
     }
+}
+
+/// The first of `exceeded` in words, the reason of a solution that fails its check.
+fn first_violation(
+    mut exceeded: impl Iterator<Item = (Option<Kind>, f64, Place)>,
+) -> Option<String> {
+    exceeded
+        .next()
+        .map(|(_, excess, what)| format!("solution violates {what} by {excess:.3e}"))
 }
 
 /// Where a row or cone is, for a reason in words (formatted only when one is given).

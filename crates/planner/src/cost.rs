@@ -11,7 +11,7 @@
 
 use phantasis_model::PlannerParams;
 
-use crate::grid::{Frame, Layout, Lin};
+use crate::grid::{stencil, Frame, Layout, Lin};
 
 /// The branch cost `J(s)` of paper eq. (1) over a full sequence `s_0..s_{n-1}` (m), in the
 /// units of the weights (dimensionless with the defaults' units).
@@ -37,20 +37,6 @@ pub(crate) struct Residual {
     pub lin: Lin,
     /// Its branch, support index and derivative (1 speed, 2 acceleration, 3 jerk).
     at: (usize, usize, usize),
-}
-
-/// The terms `(point, coefficient)` of the finite difference of `order` (1 speed,
-/// 2 acceleration, 3 jerk) at support index `i`, and how many there are.
-fn stencil(order: usize, i: usize, ts: f64) -> ([(usize, f64); 4], usize) {
-    let (k1, k2, k3) = (1.0 / ts, 1.0 / (ts * ts), 1.0 / (ts * ts * ts));
-    match order {
-        1 => ([(i + 1, k1), (i, -k1), (0, 0.0), (0, 0.0)], 2),
-        2 => ([(i + 2, k2), (i + 1, -2.0 * k2), (i, k2), (0, 0.0)], 3),
-        _ => (
-            [(i + 3, k3), (i + 2, -3.0 * k3), (i + 1, 3.0 * k3), (i, -k3)],
-            4,
-        ),
-    }
 }
 
 /// The residual of `order` at support index `i` of a branch, `v_i - v_ref`, `a_i` or `j_i`.

@@ -61,6 +61,20 @@ pub(crate) fn derivatives_into(
     );
 }
 
+/// The terms `(point, coefficient)` of the finite difference of `order` (1 speed,
+/// 2 acceleration, 3 jerk) at support index `i`, and how many there are.
+pub(crate) fn stencil(order: usize, i: usize, ts: f64) -> ([(usize, f64); 4], usize) {
+    let (k1, k2, k3) = (1.0 / ts, 1.0 / (ts * ts), 1.0 / (ts * ts * ts));
+    match order {
+        1 => ([(i + 1, k1), (i, -k1), (0, 0.0), (0, 0.0)], 2),
+        2 => ([(i + 2, k2), (i + 1, -2.0 * k2), (i, k2), (0, 0.0)], 3),
+        _ => (
+            [(i + 3, k3), (i + 2, -3.0 * k3), (i + 1, 3.0 * k3), (i, -k3)],
+            4,
+        ),
+    }
+}
+
 /// Where each point of each branch lives among the solver's variables.
 ///
 /// Columns `0..pin` are the shared points `P+1..=2P`; then each branch's tail
