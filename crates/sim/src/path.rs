@@ -497,8 +497,9 @@ impl ReferencePath {
         let (fx, fy) = (first.x0 + along * c0, first.y0 + along * s0);
         let mut best_s = along;
         let mut best_d2 = (x - fx).powi(2) + (y - fy).powi(2);
-        // The nearest point's heading as (its piece, σ), (cos, sin) only for the winner.
-        let mut best_on: Option<(&Piece, f64)> = None;
+        // The nearest point's heading as (its piece's index, σ), (cos, sin) only for the
+        // winner.
+        let mut best_on: Option<(usize, f64)> = None;
         let mut best_heading = (c0, s0);
         let mut best_foot = (fx, fy);
         // Blocks farther than the last projection's piece are skipped (module docs).
@@ -508,7 +509,6 @@ impl ReferencePath {
             let hint = &self.pieces[self.hints.nearest.get().min(self.pieces.len() - 1)];
             hint.nearest(x, y).1.min(best_d2).sqrt() + PRUNE_MARGIN_M
         };
-        let mut best_k = None;
         for (b, chunk) in self.pieces.chunks(BLOCK).enumerate() {
             if let Some(block) = self.blocks.get(b) {
                 let gap = (x - block.cx).hypot(y - block.cy) - block.radius;
@@ -521,17 +521,14 @@ impl ReferencePath {
                 if d2 < best_d2 {
                     best_s = p.s0 + sigma;
                     best_d2 = d2;
-                    best_on = Some((p, sigma));
+                    best_on = Some((b * BLOCK + k, sigma));
                     best_foot = foot;
-                    best_k = Some(b * BLOCK + k);
                 }
             }
         }
-        if let Some(k) = best_k {
+        if let Some((k, sigma)) = best_on {
             self.hints.nearest.set(k);
-        }
-        if let Some((p, sigma)) = best_on {
-            best_heading = p.heading_cos_sin(sigma);
+            best_heading = self.pieces[k].heading_cos_sin(sigma);
         }
         // End ray: s >= L along the end tangent.
         let ((xe, ye), (ce, se)) = self.end;
