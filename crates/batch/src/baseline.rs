@@ -17,10 +17,10 @@ use phantasis_model::Policy;
 use phantasis_runner::seeds::fnv1a64;
 use serde::{Deserialize, Serialize};
 
+use crate::batch::Batch;
 use crate::error::BatchError;
 use crate::files::{create_dir, write_atomic};
 use crate::metric::Metric;
-use crate::row::Batch;
 use crate::summary::summarize;
 
 /// Identifies the layout of a baseline file.
@@ -160,9 +160,9 @@ pub struct Baseline {
 
 /// Every gated metric of `batch` ([`Spec::gated`](crate::metric::Spec::gated)), per
 /// scenario × plan × ground truth: the groups of its summary ([`summarize`]).
-pub fn measure(batch: &Batch) -> Vec<ScenarioStat> {
+pub fn measure(batch: &Batch) -> Result<Vec<ScenarioStat>, BatchError> {
     let gated = |m: &Metric| m.spec().gated;
-    summarize(batch)
+    Ok(summarize(batch)?
         .scenarios
         .into_iter()
         .map(|s| ScenarioStat {
@@ -209,7 +209,7 @@ pub fn measure(batch: &Batch) -> Vec<ScenarioStat> {
                 })
                 .collect(),
         })
-        .collect()
+        .collect())
 }
 
 /// Reads a baseline file.

@@ -26,12 +26,13 @@
 
 use std::collections::HashMap;
 use std::path::Path;
+use std::sync::Arc;
 
 use csv::StringRecord;
 use phantasis_model::Policy;
 use phantasis_runner::metrics::Metrics;
 use phantasis_runner::replan_times::{PathCounts, ReplanTimes};
-use serde::{Deserialize, Serialize, Serializer};
+use serde::{Serialize, Serializer};
 
 use crate::error::BatchError;
 use crate::files::write_atomic_with;
@@ -196,7 +197,20 @@ pub struct Line<'a> {
     pub row: &'a RunRow,
 }
 
-impl Line<'_> {
+impl<'a> Line<'a> {
+    /// The line of `row` of cell `cell` in the journal's layout ([`Layout::Journal`]: also
+    /// `sweep_runs.csv` and a batch's temporary file).
+    pub fn journal(schema: &'a Schema, cell: usize, row: &'a RunRow) -> Line<'a> {
+        Line {
+            layout: Layout::Journal,
+            schema,
+            cell,
+            values: &[],
+            set: "",
+            row,
+        }
+    }
+
     /// The fields of the line, in the order of [`columns`].
     pub fn fields(&self) -> Vec<String> {
         let r = self.row;
@@ -255,8 +269,9 @@ impl<'a> TimingLine<'a> {
     }
 }
 
-impl Serialize for TimingLine<'_> {
-    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+impl TimingLine<'_> {
+    /// The fields of the line, in the order of [`TIMING_COLUMNS`].
+    pub fn fields(&self) -> Vec<String> {
         let r = self.0;
         let mut fields = vec![
             r.scenario.clone(),
@@ -265,7 +280,13 @@ impl Serialize for TimingLine<'_> {
             r.seed.to_string(),
         ];
         fields.extend(solve_fields(r.metrics()));
-        fields.serialize(serializer)
+        fields
+    }
+}
+
+impl Serialize for TimingLine<'_> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        self.fields().serialize(serializer)
     }
 }
 
@@ -277,7 +298,7 @@ pub fn csv_bytes<T: Serialize, C: AsRef<[u8]>>(
     records: impl IntoIterator<Item = T>,
 ) -> Result<Vec<u8>, BatchError> {
     let mut bytes = Vec::new();
-    csv_into(&mut bytes, path, columns, records)?;
+    csv_into(&mut bytes, path, columns, records.into_iter().map(Ok))?;
     Ok(bytes)
 }
 
@@ -288,6 +309,16 @@ pub fn write_csv<T: Serialize, C: AsRef<[u8]>>(
     columns: &[C],
     records: impl IntoIterator<Item = T>,
 ) -> Result<(), BatchError> {
+    try_write_csv(path, columns, records.into_iter().map(Ok))
+}
+
+/// [`write_csv`] of records that may fail to be read (a batch's rows, read from its
+/// temporary file): the first error stops the write, and nothing half-written stays.
+pub fn try_write_csv<T: Serialize, C: AsRef<[u8]>>(
+    path: &Path,
+    columns: &[C],
+    records: impl IntoIterator<Item = Result<T, BatchError>>,
+) -> Result<(), BatchError> {
     write_atomic_with(path, |w| csv_into(w, path, columns, records))
 }
 
@@ -296,54 +327,141 @@ fn csv_into<T: Serialize, C: AsRef<[u8]>, W: std::io::Write>(
     out: W,
     path: &Path,
     columns: &[C],
-    records: impl IntoIterator<Item = T>,
+    records: impl IntoIterator<Item = Result<T, BatchError>>,
 ) -> Result<(), BatchError> {
-    let csv_error = |e: csv::Error| BatchError::io(path, std::io::Error::other(e.to_string()));
-    let mut writer = csv::WriterBuilder::new()
-        .has_headers(false)
-        .from_writer(out);
-    writer.write_record(columns).map_err(csv_error)?;
+    let mut csv = CsvOut::new(out, path, columns)?;
     for record in records {
-        writer.serialize(record).map_err(csv_error)?;
+        csv.write(record?)?;
     }
-    writer.flush().map_err(|e| BatchError::io(path, e))
+    csv.finish()
+}
+
+/// A CSV file being written record by record: its header first (for the errors, `path`
+/// names the file).
+pub struct CsvOut<'a, W: std::io::Write> {
+    writer: csv::Writer<W>,
+    path: &'a Path,
+}
+
+impl<'a, W: std::io::Write> CsvOut<'a, W> {
+    /// The file of `columns` into `out`, its header written.
+    pub fn new<C: AsRef<[u8]>>(
+        out: W,
+        path: &'a Path,
+        columns: &[C],
+    ) -> Result<CsvOut<'a, W>, BatchError> {
+        let mut csv = CsvOut {
+            writer: csv::WriterBuilder::new()
+                .has_headers(false)
+                .from_writer(out),
+            path,
+        };
+        csv.writer.write_record(columns).map_err(|e| csv.error(e))?;
+        Ok(csv)
+    }
+
+    fn error(&self, e: csv::Error) -> BatchError {
+        BatchError::io(self.path, std::io::Error::other(e.to_string()))
+    }
+
+    /// Writes one record.
+    pub fn write<T: Serialize>(&mut self, record: T) -> Result<(), BatchError> {
+        self.writer.serialize(record).map_err(|e| self.error(e))
+    }
+
+    /// Flushes what is buffered.
+    pub fn finish(mut self) -> Result<(), BatchError> {
+        self.writer
+            .flush()
+            .map_err(|e| BatchError::io(self.path, e))
+    }
+}
+
+/// The columns of a CSV file, by name: its header, read once for all its records.
+#[derive(Debug, Clone)]
+pub struct Columns {
+    names: Vec<String>,
+    at: HashMap<String, usize>,
+}
+
+impl Columns {
+    /// The header of column `names`, in order (of a name given twice, the last counts).
+    pub fn new<S: AsRef<str>>(names: impl IntoIterator<Item = S>) -> Arc<Columns> {
+        let names: Vec<String> = names.into_iter().map(|n| n.as_ref().to_string()).collect();
+        let at = names
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (n.clone(), i))
+            .collect();
+        Arc::new(Columns { names, at })
+    }
 }
 
 /// The text of one row's fields, by column name, as read from a CSV record with its header.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(transparent)]
-pub struct Fields(HashMap<String, String>);
+#[derive(Debug, Clone)]
+pub struct Fields {
+    columns: Arc<Columns>,
+    record: StringRecord,
+}
 
 impl Fields {
     /// The fields of `record` named by `headers`; the error says what is wrong.
     pub fn read(headers: &StringRecord, record: &StringRecord) -> Result<Fields, String> {
-        if record.len() != headers.len() {
+        Fields::with(&Columns::new(headers), record)
+    }
+
+    /// The fields of `record` named by `columns` (the header of the file's every record).
+    pub fn with(columns: &Arc<Columns>, record: &StringRecord) -> Result<Fields, String> {
+        if record.len() != columns.names.len() {
             return Err(format!(
                 "{} fields, expected {}",
                 record.len(),
-                headers.len()
+                columns.names.len()
             ));
         }
-        record.deserialize(Some(headers)).map_err(|e| e.to_string())
+        Ok(Fields {
+            columns: Arc::clone(columns),
+            record: record.clone(),
+        })
     }
 
     /// The text of column `name` (empty if the record has none).
     pub fn get(&self, name: &str) -> &str {
-        self.0.get(name).map_or("", String::as_str)
+        self.columns
+            .at
+            .get(name)
+            .and_then(|&i| self.record.get(i))
+            .unwrap_or("")
+    }
+
+    /// Whether the record has a column `name`.
+    fn has(&self, name: &str) -> bool {
+        self.columns.at.contains_key(name)
     }
 
     /// Whether `other` names the same run (its keys `scenario`, `plan`, `run`, `seed`).
     pub fn same_run(&self, other: &Fields) -> bool {
         KEY_COLUMNS[..4]
             .iter()
-            .all(|c| self.0.contains_key(*c) && self.get(c) == other.get(c))
+            .all(|c| self.has(c) && self.get(c) == other.get(c))
     }
 
     /// Adds the solve times of `timing`, the `timing.csv` row of the same run.
     pub fn add_solve_times(&mut self, timing: &Fields) {
+        let mut names = self.columns.names.clone();
+        let mut values: Vec<String> = self.record.iter().map(String::from).collect();
         for c in SOLVE_COLUMNS {
-            self.0.insert(c.to_string(), timing.get(c).to_string());
+            let value = timing.get(c).to_string();
+            match self.columns.at.get(c) {
+                Some(&i) => values[i] = value,
+                None => {
+                    names.push(c.to_string());
+                    values.push(value);
+                }
+            }
         }
+        self.columns = Columns::new(names);
+        self.record = StringRecord::from(values);
     }
 
     /// The row the fields hold, with its cell (0 without a `cell` column); the error names
@@ -351,9 +469,9 @@ impl Fields {
     pub fn decode(&self) -> Result<(usize, RunRow), String> {
         let bad = |name: &str| format!("{name} `{}` is malformed", self.get(name));
         let number = |name: &str| self.get(name).parse::<u64>().map_err(|_| bad(name));
-        let cell = match self.0.get("cell") {
-            None => 0,
-            Some(t) => t.parse::<usize>().map_err(|_| bad("cell"))?,
+        let cell = match self.has("cell") {
+            false => 0,
+            true => self.get("cell").parse::<usize>().map_err(|_| bad("cell"))?,
         };
         let plan = self
             .get("plan")
@@ -364,7 +482,7 @@ impl Fields {
         let suspect_real =
             optional::<bool>(self.get("suspect_real")).map_err(|()| bad("suspect_real"))?;
         let mut drawn = Vec::new();
-        for (column, text) in &self.0 {
+        for (column, text) in self.columns.names.iter().zip(self.record.iter()) {
             let Some(path) = column.strip_prefix(DRAW_PREFIX) else {
                 continue;
             };

@@ -10,11 +10,10 @@
 //! run index share its seed and every cell sees the same seeds, so plans and cells are
 //! compared on common random numbers.
 //!
-//! Memory: an episode's frames live only while its metrics are computed; the batch keeps one
-//! [`RunRow`] per run (its metrics, draws and replan-time histogram), collected in job order
-//! straight into one vector, so it grows linearly with the runs: about 0.9 KB per row
-//! (`phantasis mc` of the eight shipped scenarios at `--threads 1 --log-worst 0`: peak RSS
-//! 15.6 MB at 100 runs, 23.2 MB at 400, 35.5 MB at 1000). The row files stream to disk.
+//! Memory: an episode's frames live only while its metrics are computed, and the jobs
+//! are made and run a window at a time ([`WINDOW_PER_THREAD`] per worker); each window's
+//! rows go, in job order, to the batch's temporary file ([`crate::store`]), so the memory
+//! of a batch does not grow with its runs. The row files stream to disk from that file.
 //!
 //! Robustness: the per-run function is a parameter of [`run_batch`] (the command line passes
 //! [`simulate`]); a run that returns an error or panics becomes a failed row with its seed
@@ -40,10 +39,12 @@ use phantasis_runner::{draw_instance, episode, Driver, RunError};
 use phantasis_scenario::Scenario;
 use rayon::prelude::*;
 
+use crate::batch::Batch;
 use crate::error::BatchError;
 use crate::partition::Shard;
-use crate::row::{Batch, Outcome, RunRow};
+use crate::row::{Outcome, RunRow};
 use crate::sink::Sink;
+use crate::store::{RowsBuilder, Spill};
 use crate::work::Work;
 
 /// One run of a batch, as handed to the per-run function.
@@ -82,6 +83,11 @@ pub fn simulate(job: &Job<'_>, workspace: &mut Workspace) -> Result<Metrics, Run
     Ok(metrics::compute(&instance, &record))
 }
 
+/// Jobs run per worker thread between two hand-overs of rows to the store: the window
+/// bounds the rows held in memory (a few hundred kilobytes per thread), and is long
+/// enough that the workers' idle time at its end is a fraction of a percent.
+pub const WINDOW_PER_THREAD: usize = 512;
+
 /// Runs every job of `work` in `selection` with `run` on a pool of `settings.threads()`
 /// workers, each with its own planner workspace; every new row goes to each of `sinks`, in
 /// order, and each sink is finished at the end. Returns one batch per cell, in grid order:
@@ -103,108 +109,137 @@ where
         .iter()
         .map(|(cell, r)| (*cell, r.scenario.as_str(), r.plan, r.run_index))
         .collect();
-    // Cell-major, then run-major: an interrupted batch holds mostly complete cells and
-    // complete sets of plans per seed.
-    let mut all: Vec<Job<'_>> = Vec::new();
-    for cell in 0..work.cells() {
-        for scenario in work.scenarios_of(cell) {
-            for run_index in (0..settings.runs()).filter(|&i| shard.contains(i)) {
-                let seed = run_seed(settings.base_seed(), scenario.name(), run_index);
-                all.extend(settings.plans().iter().map(|&plan| Job {
-                    cell,
-                    scenario,
-                    plan,
-                    run_index,
-                    seed,
-                }));
-            }
+    let spill = Spill::new()?;
+    let draws = work.draws();
+    let mut cells: Vec<RowsBuilder> = (0..work.cells())
+        .map(|_| RowsBuilder::new(spill.clone(), draws.clone()))
+        .collect();
+    for (cell, row) in &selection.recorded {
+        if let Some(c) = cells.get_mut(*cell) {
+            c.push(row)?;
         }
     }
-    let jobs: Vec<&Job<'_>> = all
-        .iter()
-        .filter(|j| !recorded.contains(&(j.cell, j.scenario.name(), j.plan, j.run_index)))
-        .collect();
     let pool = thread_pool(settings.threads())?;
-    // Every job gives a row; a job skipped by the stop flag or a broken sink gives an empty
-    // one and leaves its flag down. Rows are collected in job order straight into one vector
-    // (no second copy of the batch), then split by cell: cells are contiguous in job order.
-    let ran: Vec<AtomicBool> = jobs.iter().map(|_| AtomicBool::new(false)).collect();
     // One workspace per worker thread for the whole batch (rayon's `map_init` would start a
     // new one at every split of the job list, and with it cold buffers and no warm start).
     let workspaces: Vec<Mutex<Workspace>> = (0..pool.current_num_threads())
         .map(|_| Mutex::new(Workspace::new()))
         .collect();
-    let mut rows: Vec<RunRow> = pool.install(|| {
-        jobs.par_iter()
-            .zip(&ran)
-            .map(|(job, ran)| {
-                if stop.load(Ordering::Relaxed) || sinks.iter().any(|s| s.broken()) {
-                    return RunRow::skipped(job.plan);
+    let window = WINDOW_PER_THREAD * pool.current_num_threads();
+    let mut planned = vec![0_u64; work.cells()];
+    let mut interrupted = vec![false; work.cells()];
+    // Cell-major, then run-major: an interrupted batch holds mostly complete cells and
+    // complete sets of plans per seed. The jobs are made and run a window at a time; each
+    // window's rows go to the store in job order.
+    let mut run_jobs = || -> Result<(), BatchError> {
+        let mut jobs: Vec<Job<'_>> = Vec::with_capacity(window);
+        for (cell, planned) in planned.iter_mut().enumerate() {
+            for scenario in work.scenarios_of(cell) {
+                for run_index in (0..settings.runs()).filter(|&i| shard.contains(i)) {
+                    let seed = run_seed(settings.base_seed(), scenario.name(), run_index);
+                    for &plan in settings.plans() {
+                        *planned += 1;
+                        if recorded.contains(&(cell, scenario.name(), plan, run_index)) {
+                            continue;
+                        }
+                        jobs.push(Job {
+                            cell,
+                            scenario,
+                            plan,
+                            run_index,
+                            seed,
+                        });
+                    }
+                    if jobs.len() >= window {
+                        let rows = run_window(&pool, &jobs, &workspaces, sinks, stop, &run);
+                        store(&jobs, rows, &mut cells, &mut interrupted)?;
+                        jobs.clear();
+                    }
                 }
-                let thread = rayon::current_thread_index().unwrap_or(0);
-                let row = match workspaces[thread % workspaces.len()].try_lock() {
-                    Ok(mut workspace) => run_one(job, &mut workspace, &run),
-                    Err(TryLockError::Poisoned(held)) => run_one(job, &mut held.into_inner(), &run),
-                    // Only a per-run function that waits on the pool itself could meet its
-                    // thread's workspace in use: it gets a fresh one.
-                    Err(TryLockError::WouldBlock) => run_one(job, &mut Workspace::new(), &run),
-                };
-                for sink in sinks {
-                    sink.finished(job.cell, &row);
-                }
-                ran.store(true, Ordering::Relaxed);
-                row
-            })
-            .collect()
-    });
+            }
+        }
+        let rows = run_window(&pool, &jobs, &workspaces, sinks, stop, &run);
+        store(&jobs, rows, &mut cells, &mut interrupted)
+    };
+    let stored = run_jobs();
     let mut finished = Ok(());
     for sink in sinks {
         let result = sink.finish();
         finished = finished.and(result);
     }
     finished?;
-    let mut planned = vec![0_u64; work.cells()];
-    for job in &all {
-        planned[job.cell] += 1;
-    }
-    let mut kept = vec![0_usize; work.cells()];
-    let mut interrupted = vec![false; work.cells()];
-    for (job, ran) in jobs.iter().zip(&ran) {
-        if ran.load(Ordering::Relaxed) {
-            kept[job.cell] += 1;
-        } else {
-            interrupted[job.cell] = true;
-        }
-    }
-    let mut flags = ran.iter();
-    rows.retain(|_| flags.next().is_some_and(|f| f.load(Ordering::Relaxed)));
-    let mut cells: Vec<Vec<RunRow>> = Vec::with_capacity(work.cells());
-    for &n in kept.iter().skip(1).rev() {
-        cells.push(rows.split_off(rows.len() - n));
-        rows.shrink_to_fit();
-    }
-    cells.push(rows);
-    cells.reverse();
-    for (cell, row) in selection.recorded {
-        if let Some(c) = cells.get_mut(cell) {
-            c.push(row);
-        }
-    }
-    let draws = work.draws();
-    Ok(cells
+    stored?;
+    let infos = work.scenarios.infos();
+    cells
         .into_iter()
         .zip(planned.into_iter().zip(interrupted))
         .map(|(rows, (planned, interrupted))| {
-            Batch::new(
-                settings.clone(),
-                work.scenarios.infos().to_vec(),
-                draws.clone(),
-                rows,
+            Ok(Batch {
+                settings: settings.clone(),
+                scenarios: infos.to_vec(),
+                draws: draws.clone(),
+                rows: rows.finish(infos)?,
                 planned,
                 interrupted,
-            )
+            })
         })
-        .collect())
+        .collect()
+}
+
+/// Runs `jobs` on `pool`: a row per job, in job order, `None` for a job skipped by the stop
+/// flag or a broken sink.
+fn run_window<F>(
+    pool: &rayon::ThreadPool,
+    jobs: &[Job<'_>],
+    workspaces: &[Mutex<Workspace>],
+    sinks: &[&dyn Sink],
+    stop: &AtomicBool,
+    run: &F,
+) -> Vec<Option<RunRow>>
+where
+    F: Fn(&Job<'_>, &mut Workspace) -> Result<Metrics, RunError> + Sync,
+{
+    // One job per task: a worker that runs out of jobs takes the next one from another's
+    // share at once, so the window ends within one episode of its last job.
+    pool.install(|| {
+        jobs.par_iter()
+            .with_max_len(1)
+            .map(|job| {
+                if stop.load(Ordering::Relaxed) || sinks.iter().any(|s| s.broken()) {
+                    return None;
+                }
+                let thread = rayon::current_thread_index().unwrap_or(0);
+                let row = match workspaces[thread % workspaces.len()].try_lock() {
+                    Ok(mut workspace) => run_one(job, &mut workspace, run),
+                    Err(TryLockError::Poisoned(held)) => run_one(job, &mut held.into_inner(), run),
+                    // Only a per-run function that waits on the pool itself could meet its
+                    // thread's workspace in use: it gets a fresh one.
+                    Err(TryLockError::WouldBlock) => run_one(job, &mut Workspace::new(), run),
+                };
+                for sink in sinks {
+                    sink.finished(job.cell, &row);
+                }
+                Some(row)
+            })
+            .collect()
+    })
+}
+
+/// Hands the rows of a window to the store of their cells; a skipped job marks its cell
+/// interrupted.
+fn store(
+    jobs: &[Job<'_>],
+    rows: Vec<Option<RunRow>>,
+    cells: &mut [RowsBuilder],
+    interrupted: &mut [bool],
+) -> Result<(), BatchError> {
+    for (job, row) in jobs.iter().zip(rows) {
+        match row {
+            Some(row) => cells[job.cell].push(&row)?,
+            None => interrupted[job.cell] = true,
+        }
+    }
+    Ok(())
 }
 
 /// The pool of `threads` workers of a batch (`--threads`).

@@ -47,7 +47,7 @@ use std::time::{Duration, Instant};
 
 use phantasis_runner::seeds::fnv1a64;
 
-use crate::codec::{self, Fields, Layout, Line, Schema};
+use crate::codec::{self, Columns, Fields, Layout, Line, Schema};
 use crate::config::Scope;
 use crate::error::BatchError;
 use crate::files;
@@ -188,14 +188,7 @@ fn line_bytes(schema: &Schema, cell: usize, row: &RunRow) -> Result<Vec<u8>, std
         .has_headers(false)
         .from_writer(Vec::new());
     writer
-        .serialize(Line {
-            layout: Layout::Journal,
-            schema,
-            cell,
-            values: &[],
-            set: "",
-            row,
-        })
+        .serialize(Line::journal(schema, cell, row))
         .map_err(|e| std::io::Error::other(e.to_string()))?;
     writer
         .into_inner()
@@ -309,6 +302,7 @@ impl Journal {
         let mut rows: Vec<(usize, RunRow)> = Vec::new();
         let mut first_of: std::collections::BTreeMap<_, (usize, Vec<u8>)> = Default::default();
         let mut record = csv::StringRecord::new();
+        let names = Columns::new(&names);
         loop {
             let start = reader.position().byte() as usize;
             // The file's line: the body starts at its second line.
@@ -322,7 +316,7 @@ impl Journal {
             let raw = &body.as_bytes()[start..reader.position().byte() as usize];
             let at_line = |m: String| journal_error(&path, format!("line {line}: {m}"));
             verify(raw).map_err(at_line)?;
-            let (cell, row) = Fields::read(&names, &record)
+            let (cell, row) = Fields::with(&names, &record)
                 .and_then(|fields| fields.decode())
                 .and_then(|(cell, row)| scope.check(cell, &row, header.shard).map(|()| (cell, row)))
                 .map_err(at_line)?;

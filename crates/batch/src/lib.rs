@@ -11,9 +11,10 @@
 //! markdown, the figures, the sweep estimates and the regression gate all read.
 //!
 //! Determinism: a run's seed is a function of (base seed, scenario name, run index), every
-//! worker thread has its own planner workspace, and rows are sorted before anything is summed or
-//! written, so the same command gives byte-identical files (all but the wall-clock
-//! `timing.csv` and `replans.csv`) on any thread count, after a resume, and from the merge of its shards.
+//! worker thread has its own planner workspace, and rows are sorted before anything is summed
+//! or written (they are kept in a temporary file, not in memory: [`store`]), so the same
+//! command gives byte-identical files (all but the wall-clock `timing.csv` and `replans.csv`)
+//! on any thread count, after a resume, and from the merge of its shards.
 //!
 //! # Layers
 //!
@@ -25,12 +26,14 @@
 //! | plain types | [`error`], [`format`](mod@format), [`stats`], [`metric`], [`partition`], [`settings`], [`grid`], [`row`], [`work`], [`sink`] |
 //! | file helpers | [`files`] |
 //! | row codec, configuration identity, estimates | [`codec`], [`config`], [`estimate`] |
+//! | the rows' store, the batch | [`store`], [`batch`](mod@batch) |
 //! | engine, summaries, tables, journal | [`engine`], [`summary`], [`sweep`], [`tables`], [`journal`] |
 //! | writers | [`replans`], [`records`], [`markdown`], [`plots`], [`worst`], [`sweep_csv`], [`heatmap`], [`manifest`], [`baseline`], [`report`], [`headline`] |
 //! | the gate's rule, result directories | [`regress`], [`output`] |
 //! | merge, session | [`merge`], [`session`] |
 
 pub mod baseline;
+pub mod batch;
 pub mod codec;
 pub mod config;
 pub mod engine;
@@ -59,6 +62,7 @@ pub mod session;
 pub mod settings;
 pub mod sink;
 pub mod stats;
+pub mod store;
 pub mod summary;
 pub mod sweep;
 pub mod sweep_csv;

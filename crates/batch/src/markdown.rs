@@ -7,7 +7,8 @@ use std::fmt::Write as _;
 
 use phantasis_scenario::set_flags;
 
-use crate::row::Batch;
+use crate::batch::Batch;
+use crate::error::BatchError;
 use crate::summary::Summary;
 use crate::tables::{diagnostics, full, headline, paired, preamble, splits, truths, Table};
 
@@ -52,7 +53,7 @@ fn table(md: &mut String, t: &Table) {
 }
 
 /// The text of `summary.md` (from the reported summary, [`Summary::reported`]).
-pub fn markdown(batch: &Batch, summary: &Summary) -> String {
+pub fn markdown(batch: &Batch, summary: &Summary) -> Result<String, BatchError> {
     let mut md = String::new();
     let plans: Vec<String> = summary.plans.iter().map(|p| p.to_string()).collect();
     let _ = writeln!(
@@ -98,7 +99,7 @@ pub fn markdown(batch: &Batch, summary: &Summary) -> String {
             }
         }
     }
-    let failed: Vec<_> = batch.failed().collect();
+    let failed = batch.failed()?;
     if !failed.is_empty() {
         let _ = writeln!(md, "## Failed runs\n");
         let _ = writeln!(md, "| scenario | plan | run | seed | error |");
@@ -112,7 +113,7 @@ pub fn markdown(batch: &Batch, summary: &Summary) -> String {
             );
         }
     }
-    md
+    Ok(md)
 }
 
 #[cfg(test)]

@@ -19,15 +19,17 @@ use std::path::{Path, PathBuf};
 
 use csv::StringRecord;
 
-use crate::codec::{self, Fields, Layout, TIMING_COLUMNS};
+use crate::batch::Batch;
+use crate::codec::{self, Columns, Fields, Layout, TIMING_COLUMNS};
 use crate::config::RunConfig;
 use crate::error::BatchError;
 use crate::files::write_atomic;
 use crate::manifest::{remove_manifest, Manifest, MANIFEST_FILE};
 use crate::output::{write_sweep, write_tables, SWEEP_RUNS_FILE};
 use crate::partition::Shard;
-use crate::row::{Batch, RunRow};
+use crate::row::RunRow;
 use crate::settings::{Plans, Settings, SettingsBuilder};
+use crate::store::{RowsBuilder, Spill};
 use crate::sweep::{assemble, Sweep, Swept};
 use crate::worst::{log_name, logged_runs};
 
@@ -87,10 +89,11 @@ impl ShardFile {
             refused(format!("{}: line {line}: {message}", path.display()))
         };
         let mut rows = Vec::new();
+        let headers = Columns::new(&headers);
         for (i, record) in reader.records().enumerate() {
             let line = i + 2;
             let record = record.map_err(|e| bad(line, &e))?;
-            let fields = Fields::read(&headers, &record).map_err(|m| bad(line, &m))?;
+            let fields = Fields::with(&headers, &record).map_err(|m| bad(line, &m))?;
             rows.push((line, fields));
         }
         Ok(rows)
@@ -261,7 +264,12 @@ pub fn merge(
     let scope = config
         .scope()
         .map_err(|m| refused(format!("{}: sweep grid: {m}", shards[0].0.display())))?;
-    let mut all: Vec<(usize, RunRow)> = Vec::new();
+    // The rows go to the merged batch's temporary file shard by shard: one shard's rows are
+    // in memory at a time.
+    let spill = Spill::new()?;
+    let mut cells: Vec<RowsBuilder> = (0..scope.cells)
+        .map(|_| RowsBuilder::new(spill.clone(), config.draws.clone()))
+        .collect();
     for (dir, m) in &shards {
         let rows = read_rows(dir, m)?;
         let mut seen = BTreeSet::new();
@@ -288,7 +296,11 @@ pub fn merge(
                 seen.len()
             )));
         }
-        all.extend(rows);
+        for (cell, row) in &rows {
+            if let Some(c) = cells.get_mut(*cell) {
+                c.push(row)?;
+            }
+        }
     }
     let settings = settings_of(config)?;
     // Held while the merged results are written (dropped when this function returns).
@@ -297,19 +309,19 @@ pub fn merge(
     match &config.sweep {
         None => {
             let planned = (scope.scenarios.len() * config.plans.len()) as u64 * config.runs;
-            let rows = all.into_iter().map(|(_, r)| r).collect();
-            let batch = Batch::new(
+            let rows = cells.swap_remove(0).finish(&config.scenarios)?;
+            let batch = Batch {
                 settings,
-                config.scenarios.clone(),
-                config.draws.clone(),
+                scenarios: config.scenarios.clone(),
+                draws: config.draws.clone(),
                 rows,
                 planned,
-                false,
-            );
+                interrupted: false,
+            };
             // The logs to copy, each from the shard that ran it; all found before writing.
             let mut logs = Vec::new();
-            for row in logged_runs(&batch) {
-                let name = log_name(row);
+            for row in logged_runs(&batch)? {
+                let name = log_name(&row);
                 let k = Shard::of(row.run_index, n).k;
                 let Some((dir, _)) = shards.iter().find(|(_, m)| m.shard.k == k) else {
                     continue;
@@ -338,23 +350,19 @@ pub fn merge(
                 .grid()
                 .map_err(|m| refused(format!("sweep grid: {m}")))?;
             let planned = config.plans.len() as u64 * config.runs;
-            let mut per_cell: Vec<Vec<RunRow>> = vec![Vec::new(); scope.cells];
-            for (cell, row) in all {
-                per_cell[cell].push(row);
-            }
-            let batches: Vec<Batch> = per_cell
+            let batches: Vec<Batch> = cells
                 .into_iter()
                 .map(|rows| {
-                    Batch::new(
-                        settings.clone(),
-                        config.scenarios.clone(),
-                        config.draws.clone(),
-                        rows,
+                    Ok(Batch {
+                        settings: settings.clone(),
+                        scenarios: config.scenarios.clone(),
+                        draws: config.draws.clone(),
+                        rows: rows.finish(&config.scenarios)?,
                         planned,
-                        false,
-                    )
+                        interrupted: false,
+                    })
                 })
-                .collect();
+                .collect::<Result<_, BatchError>>()?;
             let Some(scenario) = config.scenarios.first() else {
                 return Err(refused(format!(
                     "{}: a sweep of no scenario",
@@ -366,7 +374,7 @@ pub fn merge(
                 settings: &settings,
                 grid: &grid,
             };
-            let merged = assemble(swept, batches, false);
+            let merged = assemble(swept, batches, false)?;
             let written = write_sweep(&merged, out)?;
             remove_manifest(out)?;
             Ok((Merged::Sweep(merged), written))

@@ -16,6 +16,7 @@ use phantasis_model::Policy;
 
 use phantasis_scenario::{set_flags, Override};
 
+use crate::batch::Batch;
 use crate::codec::{self, Layout, Line, Schema};
 use crate::error::BatchError;
 use crate::files::{create_dir, remove_with_extension, write_atomic};
@@ -24,7 +25,8 @@ use crate::markdown::markdown;
 use crate::plots::figures;
 use crate::records::write_records;
 use crate::report::{mc_page, sweep_page, REPORT_FILE};
-use crate::row::{Batch, ScenarioSet};
+use crate::row::RunRow;
+use crate::row::ScenarioSet;
 use crate::summary::summarize;
 use crate::sweep::Sweep;
 use crate::sweep_csv::csv_text;
@@ -73,10 +75,10 @@ pub fn write_tables(batch: &Batch, out: &Path, version: &str) -> Result<Vec<Path
     }
     remove_with_extension(&plots, "svg")?;
     remove_with_extension(&logs, "mcap")?;
-    let summary = summarize(batch).reported(version);
+    let summary = summarize(batch)?.reported(version);
     let mut written = write_records(batch, &summary, out)?;
     let md = out.join("summary.md");
-    write_atomic(&md, markdown(batch, &summary).as_bytes())?;
+    write_atomic(&md, markdown(batch, &summary)?.as_bytes())?;
     written.push(md);
     let figures = figures(batch, &summary, &plots)?;
     for (scenario, svg) in &figures {
@@ -85,7 +87,7 @@ pub fn write_tables(batch: &Batch, out: &Path, version: &str) -> Result<Vec<Path
         written.push(path);
     }
     let report = out.join(REPORT_FILE);
-    write_atomic(&report, mc_page(batch, &summary, &figures).as_bytes())?;
+    write_atomic(&report, mc_page(batch, &summary, &figures)?.as_bytes())?;
     written.push(report);
     Ok(written)
 }
@@ -190,16 +192,19 @@ fn write_sweep_runs_csv(
             .enumerate()
             .flat_map(|(cell, (batch, (values, flags)))| {
                 let schema = &schema;
-                batch.rows.iter().map(move |row| Line {
-                    layout: Layout::SweepRuns,
-                    schema,
-                    cell,
-                    values,
-                    set: flags,
-                    row,
+                lines_of(batch, move |row| {
+                    Line {
+                        layout: Layout::SweepRuns,
+                        schema,
+                        cell,
+                        values,
+                        set: flags,
+                        row,
+                    }
+                    .fields()
                 })
             });
-    codec::write_csv(path, &codec::columns(Layout::SweepRuns, &schema), lines)
+    codec::try_write_csv(path, &codec::columns(Layout::SweepRuns, &schema), lines)
 }
 
 /// Writes the per-run rows of a sweep shard (`sweep_runs.csv`, cell by cell in grid order).
@@ -212,15 +217,16 @@ pub fn write_sweep_runs(batches: &[Batch], dir: &Path) -> Result<PathBuf, BatchE
     };
     let rows = batches.iter().enumerate().flat_map(|(cell, b)| {
         let schema = &schema;
-        b.rows.iter().map(move |row| Line {
-            layout: Layout::Journal,
-            schema,
-            cell,
-            values: &[],
-            set: "",
-            row,
-        })
+        lines_of(b, move |row| Line::journal(schema, cell, row).fields())
     });
-    codec::write_csv(&path, &codec::columns(Layout::Journal, &schema), rows)?;
+    codec::try_write_csv(&path, &codec::columns(Layout::Journal, &schema), rows)?;
     Ok(path)
+}
+
+/// Every row of `batch`, read from its store, as the fields of its line (`line` of the row).
+fn lines_of<'a>(
+    batch: &'a Batch,
+    line: impl Fn(&RunRow) -> Vec<String> + 'a,
+) -> impl Iterator<Item = Result<Vec<String>, BatchError>> + 'a {
+    batch.rows.iter().map(move |row| row.map(|row| line(&row)))
 }

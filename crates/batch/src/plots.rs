@@ -25,9 +25,9 @@ use phantasis_runner::metrics::comfort;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use crate::batch::Batch;
 use crate::error::BatchError;
 use crate::metric::Metric;
-use crate::row::Batch;
 use crate::stats::Rate;
 use crate::summary::{Group, ScenarioSummary, Summary};
 
@@ -108,7 +108,8 @@ pub fn figures(
         .scenarios
         .iter()
         .map(|s| {
-            scenario_svg(batch, s)
+            let values = Values::of(batch, &s.scenario)?;
+            scenario_svg(batch, s, &values)
                 .map(|svg| (s.scenario.clone(), svg))
                 .map_err(|message| BatchError::Plot {
                     path: dir.join(format!("{}.svg", s.scenario)),
@@ -118,23 +119,82 @@ pub fn figures(
         .collect()
 }
 
-/// The finite values of `metric` over the finished runs of one plan and ground truth, sorted.
-fn sorted_values(
-    batch: &Batch,
-    scenario: &str,
-    plan: Policy,
-    real: bool,
+/// What a scenario's figure draws of its runs: per number of a distribution panel of
+/// [`PANELS`] and plan, the finite values of the finished runs with their suspect's ground
+/// truth, in run order (16 bytes a run and curve: the distribution curves need every value).
+#[derive(Debug, Clone)]
+pub struct Values {
+    /// Plans in order.
+    columns: Vec<Column>,
+}
+
+/// The values of one number and plan: `(ground truth, value)` per run.
+#[derive(Debug, Clone)]
+struct Column {
     metric: Metric,
-) -> Vec<f64> {
-    let mut values: Vec<f64> = batch
-        .rows
-        .iter()
-        .filter(|r| r.scenario == scenario && r.plan == plan && r.suspect_real == Some(real))
-        .filter_map(|r| r.metrics().map(|m| metric.number(m)))
-        .filter(|v| v.is_finite())
-        .collect();
-    values.sort_by(f64::total_cmp);
-    values
+    plan: Policy,
+    values: Vec<(bool, f64)>,
+}
+
+impl Values {
+    /// The values of `scenario` in `batch`, read plan by plan.
+    pub fn of(batch: &Batch, scenario: &str) -> Result<Values, BatchError> {
+        let metrics: Vec<Metric> = PANELS
+            .iter()
+            .filter_map(|p| match *p {
+                Panel::Distribution { metric, .. } => Some(metric),
+                Panel::Rate { .. } => None,
+            })
+            .collect();
+        let mut columns = Vec::new();
+        for &plan in batch.settings.plans() {
+            let mut values: Vec<Vec<(bool, f64)>> = vec![Vec::new(); metrics.len()];
+            for row in batch.rows.stream(scenario, plan) {
+                let row = row?;
+                let (Some(m), Some(real)) = (row.metrics(), row.suspect_real) else {
+                    continue;
+                };
+                for (metric, column) in metrics.iter().zip(&mut values) {
+                    let v = metric.number(m);
+                    if v.is_finite() {
+                        column.push((real, v));
+                    }
+                }
+            }
+            columns.extend(metrics.iter().zip(values).map(|(&metric, values)| Column {
+                metric,
+                plan,
+                values,
+            }));
+        }
+        Ok(Values { columns })
+    }
+
+    /// The values of `metric` of `plans` (all if `None`) with a ground truth `real` admits
+    /// (all if `None`), plan by plan in run order.
+    fn select(
+        &self,
+        metric: Metric,
+        plan: Option<Policy>,
+        real: Option<bool>,
+    ) -> impl Iterator<Item = f64> + '_ {
+        self.columns
+            .iter()
+            .filter(move |c| c.metric == metric && plan.is_none_or(|q| q == c.plan))
+            .flat_map(move |c| {
+                c.values
+                    .iter()
+                    .filter(move |(t, _)| real.is_none_or(|r| r == *t))
+                    .map(|&(_, v)| v)
+            })
+    }
+
+    /// The values of `metric` of `plan` with ground truth `real`, sorted.
+    fn sorted(&self, metric: Metric, plan: Policy, real: bool) -> Vec<f64> {
+        let mut values: Vec<f64> = self.select(metric, Some(plan), Some(real)).collect();
+        values.sort_by(f64::total_cmp);
+        values
+    }
 }
 
 /// The steps of the empirical distribution function of `sorted` between `x0` and `x1`:
@@ -161,18 +221,14 @@ fn err<E: std::fmt::Display>(e: E) -> String {
     e.to_string()
 }
 
-/// The SVG text of one scenario's figure.
-pub fn scenario_svg(batch: &Batch, s: &ScenarioSummary) -> Result<String, String> {
+/// The SVG text of one scenario's figure, of its summary `s` and the `values` of its runs.
+pub fn scenario_svg(batch: &Batch, s: &ScenarioSummary, values: &Values) -> Result<String, String> {
     let plans = batch.settings.plans();
     // The x range of `metric` over the rows of the scenario with ground truth `real`, or all
     // of them.
     let range = |metric: Metric, floor: (f64, f64), real: Option<bool>| {
-        let (lo, hi) = batch
-            .rows
-            .iter()
-            .filter(|r| r.scenario == s.scenario && real.is_none_or(|t| r.suspect_real == Some(t)))
-            .filter_map(|r| r.metrics().map(|m| metric.number(m)))
-            .filter(|v| v.is_finite())
+        let (lo, hi) = values
+            .select(metric, None, real)
             .fold(floor, |(lo, hi), v| (lo.min(v), hi.max(v)));
         let pad = 0.03 * (hi - lo).max(1e-3);
         (lo - pad, hi + pad)
@@ -242,10 +298,7 @@ pub fn scenario_svg(batch: &Batch, s: &ScenarioSummary) -> Result<String, String
                             x_range: range(metric, floor, (!shared).then_some(real)),
                             curves: plans
                                 .iter()
-                                .map(|&p| {
-                                    let values = sorted_values(batch, &s.scenario, p, real, metric);
-                                    (p.to_string(), values)
-                                })
+                                .map(|&p| (p.to_string(), values.sorted(metric, p, real)))
                                 .collect(),
                             marker,
                         },

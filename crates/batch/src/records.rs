@@ -143,12 +143,12 @@ use phantasis_runner::metrics::Metrics;
 use phantasis_scenario::set_flags;
 use serde_json::Value;
 
-use crate::codec::{columns, write_csv, Layout, Line, Schema, TimingLine, TIMING_COLUMNS};
+use crate::batch::Batch;
+use crate::codec::{columns, CsvOut, Layout, Line, Schema, TimingLine, TIMING_COLUMNS};
 use crate::error::BatchError;
-use crate::files::write_atomic;
+use crate::files::{write_atomic, write_atomic_with};
 use crate::metric::{Access, Metric};
-use crate::replans::write_replans;
-use crate::row::Batch;
+use crate::replans::ReplanGroups;
 use crate::summary::Summary;
 
 /// The record files that hold wall-clock solve times, the only ones that differ between two
@@ -172,22 +172,36 @@ pub fn write_records(
         .iter()
         .map(|s| (s.name.clone(), set_flags(&s.set)))
         .collect();
-    let lines = batch.rows.iter().map(|row| Line {
-        layout: Layout::Runs,
-        schema: &schema,
-        cell: 0,
-        values: &[],
-        set: flags
-            .iter()
-            .find(|(name, _)| *name == row.scenario)
-            .map_or("", |(_, f)| f.as_str()),
-        row,
-    });
-    write_csv(&runs, &columns(Layout::Runs, &schema), lines)?;
+    // One pass over the rows for the two row files and the replans.
     let timing = out.join("timing.csv");
-    let times = batch.rows.iter().map(TimingLine::of);
-    write_csv(&timing, &TIMING_COLUMNS, times)?;
-    let replans = write_replans(batch, out)?;
+    let mut replans = ReplanGroups::default();
+    write_atomic_with(&runs, |runs_out| {
+        write_atomic_with(&timing, |timing_out| {
+            let mut runs_csv = CsvOut::new(runs_out, &runs, &columns(Layout::Runs, &schema))?;
+            let mut timing_csv = CsvOut::new(timing_out, &timing, &TIMING_COLUMNS)?;
+            for row in batch.rows.iter() {
+                let row = row?;
+                let set = flags
+                    .iter()
+                    .find(|(name, _)| *name == row.scenario)
+                    .map_or("", |(_, f)| f.as_str());
+                let line = Line {
+                    layout: Layout::Runs,
+                    schema: &schema,
+                    cell: 0,
+                    values: &[],
+                    set,
+                    row: &row,
+                };
+                runs_csv.write(line)?;
+                timing_csv.write(TimingLine::of(&row))?;
+                replans.add(&row);
+            }
+            runs_csv.finish()?;
+            timing_csv.finish()
+        })
+    })?;
+    let replans = replans.write(out)?;
     let json_path = out.join("summary.json");
     let mut json = serde_json::to_string_pretty(summary)
         .map_err(|e| BatchError::io(&json_path, std::io::Error::other(e)))?;

@@ -40,12 +40,13 @@
 use std::collections::BTreeMap;
 
 use phantasis_model::Policy;
-use phantasis_runner::metrics::Metrics;
 
 use crate::baseline::{MeanStat, RateStat, ScenarioStat};
+use crate::batch::Batch;
+use crate::error::BatchError;
 use crate::format::fmt_f64;
 use crate::metric::{Metric, Worse};
-use crate::row::Batch;
+use crate::row::RunRow;
 use crate::stats::{mcnemar_exact, PairTable};
 
 /// The standard normal 0.995 quantile, `Φ⁻¹(0.995)`: the two-sided 99 % critical value.
@@ -341,27 +342,29 @@ pub struct Violation {
 }
 
 /// Checks the invariants of the module docs on `batch`.
-pub fn invariants(batch: &Batch) -> Vec<Violation> {
+pub fn invariants(batch: &Batch) -> Result<Vec<Violation>, BatchError> {
     let plans = batch.settings.plans();
     if !(plans.contains(&Policy::B) && plans.contains(&Policy::C)) {
-        return Vec::new();
+        return Ok(Vec::new());
     }
     let mut violations = Vec::new();
     for info in &batch.scenarios {
-        let runs = |plan: Policy| -> BTreeMap<u64, &Metrics> {
-            batch
-                .rows
-                .iter()
-                .filter(|r| r.scenario == info.name && r.plan == plan)
-                .filter_map(|r| r.metrics().map(|m| (r.run_index, m)))
-                .collect()
-        };
-        let (b, c) = (runs(Policy::B), runs(Policy::C));
-        let pairs: Vec<(&Metrics, &Metrics)> = c
-            .iter()
-            .filter_map(|(i, mc)| b.get(i).map(|mb| (*mc, *mb)))
-            .collect();
-        let collisions = PairTable::of(pairs.iter().map(|(c, b)| (c.collision, b.collision)));
+        // C against B on the seeds where both finished, read side by side.
+        let mut collisions = PairTable::default();
+        let (mut phantom, mut harsh_c, mut harsh_b) = (0, 0, 0);
+        batch
+            .rows
+            .lockstep(&info.name, &[Policy::C, Policy::B], |rows| {
+                let c = rows[0].as_ref().and_then(RunRow::metrics);
+                let b = rows[1].as_ref().and_then(RunRow::metrics);
+                let (Some(c), Some(b)) = (c, b) else { return };
+                collisions.add((c.collision, b.collision));
+                if !c.suspect_real {
+                    phantom += 1;
+                    harsh_c += usize::from(c.harsh_brake);
+                    harsh_b += usize::from(b.harsh_brake);
+                }
+            })?;
         let p = mcnemar_exact(collisions.first_only, collisions.second_only);
         if collisions.first_only > collisions.second_only && p < INVARIANT_ALPHA {
             violations.push(Violation {
@@ -373,19 +376,16 @@ pub fn invariants(batch: &Batch) -> Vec<Violation> {
                 ),
             });
         }
-        let phantom: Vec<_> = pairs.iter().filter(|(c, _)| !c.suspect_real).collect();
-        let harsh_c = phantom.iter().filter(|(c, _)| c.harsh_brake).count();
-        let harsh_b = phantom.iter().filter(|(_, b)| b.harsh_brake).count();
         if harsh_c >= harsh_b && harsh_b + harsh_c > 0 {
             violations.push(Violation {
                 scenario: info.name.clone(),
                 message: format!(
                     "on phantom runs C's harsh-brake rate is not below B's: C {harsh_c}/{n}, \
                      B {harsh_b}/{n}",
-                    n = phantom.len()
+                    n = phantom
                 ),
             });
         }
     }
-    violations
+    Ok(violations)
 }

@@ -12,10 +12,11 @@ use std::path::Path;
 use phantasis_model::Policy;
 use phantasis_runner::replan_times::ReplanTimes;
 
+use crate::batch::Batch;
 use crate::codec::csv_bytes;
 use crate::error::BatchError;
 use crate::files::write_atomic;
-use crate::row::Batch;
+use crate::row::RunRow;
 
 /// The file's name in an `mc` output directory.
 pub const REPLANS_FILE: &str = "replans.csv";
@@ -37,24 +38,46 @@ pub const REPLANS_COLUMNS: [&str; 10] = [
     "plan_z",
 ];
 
-/// The replans of the finished runs of `batch`, per (scenario, plan) in row order, then per
-/// plan over every scenario ([`ALL_SCENARIOS`]), plans in order.
-pub fn replan_groups(batch: &Batch) -> Vec<(String, Policy, ReplanTimes)> {
-    let mut groups: Vec<(String, Policy, ReplanTimes)> = Vec::new();
-    let mut all: BTreeMap<Policy, ReplanTimes> = BTreeMap::new();
-    for row in &batch.rows {
-        let Some(m) = row.metrics() else { continue };
-        match groups.last_mut() {
+/// The replans of finished runs given in row order, per (scenario, plan), then per plan
+/// over every scenario ([`ALL_SCENARIOS`]), plans in order.
+#[derive(Debug, Clone, Default)]
+pub struct ReplanGroups {
+    groups: Vec<(String, Policy, ReplanTimes)>,
+    all: BTreeMap<Policy, ReplanTimes>,
+}
+
+impl ReplanGroups {
+    /// Adds the replans of `row` (none if it failed).
+    pub fn add(&mut self, row: &RunRow) {
+        let Some(m) = row.metrics() else { return };
+        match self.groups.last_mut() {
             Some((s, p, times)) if *s == row.scenario && *p == row.plan => times.merge(&m.replans),
-            _ => groups.push((row.scenario.clone(), row.plan, m.replans.clone())),
+            _ => self
+                .groups
+                .push((row.scenario.clone(), row.plan, m.replans.clone())),
         }
-        all.entry(row.plan).or_default().merge(&m.replans);
+        self.all.entry(row.plan).or_default().merge(&m.replans);
     }
-    groups.extend(
-        all.into_iter()
-            .map(|(plan, times)| (ALL_SCENARIOS.to_string(), plan, times)),
-    );
-    groups
+
+    /// The groups: per (scenario, plan) in row order, then per plan over every scenario.
+    pub fn groups(self) -> Vec<(String, Policy, ReplanTimes)> {
+        let mut groups = self.groups;
+        groups.extend(
+            self.all
+                .into_iter()
+                .map(|(plan, times)| (ALL_SCENARIOS.to_string(), plan, times)),
+        );
+        groups
+    }
+
+    /// Writes `replans.csv` of the groups into `out`; returns its path.
+    pub fn write(self, out: &Path) -> Result<std::path::PathBuf, BatchError> {
+        let path = out.join(REPLANS_FILE);
+        let groups = self.groups();
+        let rows = groups.iter().map(|(s, p, t)| fields(s, *p, t));
+        write_atomic(&path, &csv_bytes(&path, &REPLANS_COLUMNS, rows)?)?;
+        Ok(path)
+    }
 }
 
 /// The fields of one row of `replans.csv`: the quantiles empty without replans.
@@ -81,9 +104,9 @@ fn fields(scenario: &str, plan: Policy, times: &ReplanTimes) -> Vec<String> {
 
 /// Writes `replans.csv` of `batch` into `out`; returns its path.
 pub fn write_replans(batch: &Batch, out: &Path) -> Result<std::path::PathBuf, BatchError> {
-    let path = out.join(REPLANS_FILE);
-    let groups = replan_groups(batch);
-    let rows = groups.iter().map(|(s, p, t)| fields(s, *p, t));
-    write_atomic(&path, &csv_bytes(&path, &REPLANS_COLUMNS, rows)?)?;
-    Ok(path)
+    let mut groups = ReplanGroups::default();
+    for row in batch.rows.iter() {
+        groups.add(&row?);
+    }
+    groups.write(out)
 }

@@ -14,9 +14,10 @@ use base64::Engine as _;
 use phantasis_runner::metrics::Metrics;
 use phantasis_scenario::set_flags;
 
+use crate::batch::Batch;
+use crate::error::BatchError;
 use crate::format::fixed;
 use crate::metric::Metric;
-use crate::row::Batch;
 use crate::summary::Summary;
 use crate::sweep::Sweep;
 use crate::tables::{
@@ -117,21 +118,27 @@ fn anchor(name: &str) -> String {
 
 /// The worst runs of a scenario: plan, run, seed, what made them worst, the command that
 /// reproduces each (with the scenario's `--set` flags `set`) and its log.
-fn worst_table(html: &mut String, batch: &Batch, scenario: &str, file: &str, set: &str) {
+fn worst_table(
+    html: &mut String,
+    batch: &Batch,
+    scenario: &str,
+    file: &str,
+    set: &str,
+) -> Result<(), BatchError> {
     let k = batch.settings.log_worst();
     if k == 0 {
-        return;
+        return Ok(());
     }
     html.push_str(
         "<h3>Worst runs</h3>\n<table>\n<tr><th>plan</th><th>run</th><th>seed</th>\
                    <th>collision</th><th>max decel m/s²</th><th>reproduce</th><th>log</th></tr>\n",
     );
     for &plan in batch.settings.plans() {
-        for row in worst_runs(batch, scenario, plan, k) {
+        for row in worst_runs(batch, scenario, plan, k)? {
             let Some(m): Option<&Metrics> = row.metrics() else {
                 continue;
             };
-            let name = log_name(row);
+            let name = log_name(&row);
             let set = if set.is_empty() {
                 String::new()
             } else {
@@ -156,10 +163,15 @@ fn worst_table(html: &mut String, batch: &Batch, scenario: &str, file: &str, set
         }
     }
     html.push_str("</table>\n");
+    Ok(())
 }
 
 /// The page of an `mc` directory: `summary` reported, `figures` as (scenario, SVG text).
-pub fn mc_page(batch: &Batch, summary: &Summary, figures: &[(String, String)]) -> String {
+pub fn mc_page(
+    batch: &Batch,
+    summary: &Summary,
+    figures: &[(String, String)],
+) -> Result<String, BatchError> {
     let plans: Vec<String> = summary.plans.iter().map(|p| p.to_string()).collect();
     let title = format!("Monte Carlo comparison of plans {}", plans.join(", "));
     let mut html = format!("<h1>{}</h1>\n", escape(&title));
@@ -224,9 +236,9 @@ pub fn mc_page(batch: &Batch, summary: &Summary, figures: &[(String, String)]) -
                 table(&mut html, &p);
             }
         }
-        worst_table(&mut html, batch, &s.scenario, &s.file, &set);
+        worst_table(&mut html, batch, &s.scenario, &s.file, &set)?;
     }
-    page(&title, &html)
+    Ok(page(&title, &html))
 }
 
 /// The headline of a sweep: a row per cell and plan, the headline metrics it estimates over

@@ -1,5 +1,4 @@
-//! The plain data of a batch: one row per run, the scenarios as the results name them, and
-//! the rows of a finished (or interrupted) batch.
+//! The plain data of a batch: one row per run and the scenarios as the results name them.
 
 use phantasis_model::Policy;
 use phantasis_runner::meaning::ScenarioKind;
@@ -8,7 +7,6 @@ use phantasis_scenario::Scenario;
 use serde::{Deserialize, Serialize};
 
 use crate::error::BatchError;
-use crate::settings::Settings;
 
 /// How one run ended.
 // Nearly every row holds metrics: boxing them would cost an allocation per run to save
@@ -44,19 +42,6 @@ pub struct RunRow {
 }
 
 impl RunRow {
-    /// The empty row of a run that was not run (its place in the engine's job order).
-    pub(crate) fn skipped(plan: Policy) -> RunRow {
-        RunRow {
-            scenario: String::new(),
-            plan,
-            run_index: 0,
-            seed: 0,
-            suspect_real: None,
-            drawn: Vec::new(),
-            outcome: Outcome::Failed(String::new()),
-        }
-    }
-
     /// The metrics of a run that finished.
     pub fn metrics(&self) -> Option<&Metrics> {
         match &self.outcome {
@@ -167,58 +152,4 @@ impl ScenarioSet {
     pub fn find(&self, name: &str) -> Option<&Scenario> {
         self.scenarios.iter().find(|s| s.name() == name)
     }
-}
-
-/// The rows of a finished (or interrupted) batch, or of one sweep cell.
-#[derive(Debug, Clone)]
-pub struct Batch {
-    /// The settings it ran with.
-    pub settings: Settings,
-    /// Its scenarios, sorted by name.
-    pub scenarios: Vec<ScenarioInfo>,
-    /// The field paths its scenarios draw from `[random]`, sorted: the draw columns of its
-    /// rows.
-    pub draws: Vec<String>,
-    /// Rows of the runs that finished or failed, sorted by scenario name, plan, run index.
-    pub rows: Vec<RunRow>,
-    /// Runs the batch was asked for (scenarios × plans × runs of its shard).
-    pub planned: u64,
-    /// Whether it was stopped before every run was done.
-    pub interrupted: bool,
-}
-
-impl Batch {
-    /// The rows of `scenarios` sorted into record order ([`sort_rows`]).
-    pub fn new(
-        settings: Settings,
-        scenarios: Vec<ScenarioInfo>,
-        draws: Vec<String>,
-        mut rows: Vec<RunRow>,
-        planned: u64,
-        interrupted: bool,
-    ) -> Batch {
-        sort_rows(&mut rows, &scenarios);
-        Batch {
-            settings,
-            scenarios,
-            draws,
-            rows,
-            planned,
-            interrupted,
-        }
-    }
-
-    /// The failed rows, in row order.
-    pub fn failed(&self) -> impl Iterator<Item = &RunRow> {
-        self.rows.iter().filter(|r| r.metrics().is_none())
-    }
-}
-
-/// Sorts rows by scenario (in the order of `scenarios`), plan, run index: the row order of
-/// every record.
-pub fn sort_rows(rows: &mut [RunRow], scenarios: &[ScenarioInfo]) {
-    let rank = |name: &str| scenarios.iter().position(|s| s.name == name);
-    rows.sort_by(|a, b| {
-        (rank(&a.scenario), a.plan, a.run_index).cmp(&(rank(&b.scenario), b.plan, b.run_index))
-    });
 }

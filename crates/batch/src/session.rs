@@ -24,6 +24,7 @@ use std::sync::atomic::AtomicBool;
 
 use phantasis_model::limits::MAX_BATCH_JOBS;
 
+use crate::batch::Batch;
 use crate::config::{RunConfig, Scope};
 use crate::engine::{run_batch, simulate, Selection};
 use crate::error::BatchError;
@@ -32,7 +33,7 @@ use crate::lock::DirLock;
 use crate::manifest::{remove_manifest, Manifest};
 use crate::output::{write_results, write_sweep, write_sweep_runs};
 use crate::partition::Shard;
-use crate::row::{Batch, RunRow};
+use crate::row::RunRow;
 use crate::sink::Sink;
 use crate::sweep::{assemble, Sweep, Swept};
 use crate::work::Work;
@@ -200,7 +201,7 @@ impl<'a> Session<'a> {
             settings: work.settings,
             grid,
         };
-        let sweep = assemble(swept, batches, interrupted);
+        let sweep = assemble(swept, batches, interrupted)?;
         if interrupted {
             return Ok(Finished::Sweep {
                 sweep,

@@ -81,6 +81,11 @@ impl Rate {
         let (count, n) = outcomes
             .into_iter()
             .fold((0u64, 0u64), |(k, n), o| (k + u64::from(o), n + 1));
+        Rate::from_counts(count, n)
+    }
+
+    /// The rate of `count` in `n`.
+    pub fn from_counts(count: u64, n: u64) -> Rate {
         Rate {
             count,
             n,
@@ -108,7 +113,62 @@ pub struct Mean {
 impl Mean {
     /// The mean of `values` (which must be finite) with its interval.
     pub fn of(values: &[f64]) -> Mean {
-        let n = values.len();
+        let mut two = TwoPass::default();
+        for &v in values {
+            two.first(v);
+        }
+        for &v in values {
+            two.second(v);
+        }
+        two.mean()
+    }
+}
+
+/// The sum that `Iterator::sum` of no `f64` gives: where every sum of [`TwoPass`] starts,
+/// so that its sums are those of `values.iter().sum()`, bit for bit.
+fn empty_sum() -> f64 {
+    std::iter::empty::<f64>().sum()
+}
+
+/// [`Mean::of`] of values that are streamed twice instead of held: the first pass sums
+/// them, the second their squared deviations from the mean, each in the order given (the
+/// same order in both passes gives the same bits as [`Mean::of`] of the values in that
+/// order).
+#[derive(Debug, Clone, Copy)]
+pub struct TwoPass {
+    n: usize,
+    sum: f64,
+    mean: Option<f64>,
+    ss: f64,
+}
+
+impl Default for TwoPass {
+    fn default() -> TwoPass {
+        TwoPass {
+            n: 0,
+            sum: empty_sum(),
+            mean: None,
+            ss: empty_sum(),
+        }
+    }
+}
+
+impl TwoPass {
+    /// First pass: `v` (finite).
+    pub fn first(&mut self, v: f64) {
+        self.n += 1;
+        self.sum += v;
+    }
+
+    /// Second pass: `v`, the same values in the same order.
+    pub fn second(&mut self, v: f64) {
+        let mean = *self.mean.get_or_insert(self.sum / self.n as f64);
+        self.ss += (v - mean) * (v - mean);
+    }
+
+    /// The mean with its interval.
+    pub fn mean(&self) -> Mean {
+        let n = self.n;
         if n == 0 {
             return Mean {
                 n: 0,
@@ -117,11 +177,8 @@ impl Mean {
                 sd: None,
             };
         }
-        let mean = values.iter().sum::<f64>() / n as f64;
-        let sd = (n >= 2).then(|| {
-            let ss: f64 = values.iter().map(|v| (v - mean) * (v - mean)).sum();
-            (ss / (n - 1) as f64).sqrt()
-        });
+        let mean = self.sum / n as f64;
+        let sd = (n >= 2).then(|| (self.ss / (n - 1) as f64).sqrt());
         let ci = sd.map(|sd| {
             let half = t_975(n - 1) * sd / (n as f64).sqrt();
             Interval {
@@ -139,7 +196,7 @@ impl Mean {
 }
 
 /// The 2×2 table of a binary outcome over pairs of runs on the same seeds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
 pub struct PairTable {
     /// Pairs where both plans had the outcome (a).
     pub both: u64,
@@ -154,21 +211,21 @@ pub struct PairTable {
 impl PairTable {
     /// Counts the table from `(first, second)` outcome pairs.
     pub fn of(pairs: impl IntoIterator<Item = (bool, bool)>) -> PairTable {
-        let mut t = PairTable {
-            both: 0,
-            first_only: 0,
-            second_only: 0,
-            neither: 0,
-        };
+        let mut t = PairTable::default();
         for pair in pairs {
-            match pair {
-                (true, true) => t.both += 1,
-                (true, false) => t.first_only += 1,
-                (false, true) => t.second_only += 1,
-                (false, false) => t.neither += 1,
-            }
+            t.add(pair);
         }
         t
+    }
+
+    /// Counts one `(first, second)` outcome pair.
+    pub fn add(&mut self, pair: (bool, bool)) {
+        match pair {
+            (true, true) => self.both += 1,
+            (true, false) => self.first_only += 1,
+            (false, true) => self.second_only += 1,
+            (false, false) => self.neither += 1,
+        }
     }
 
     /// Number of pairs.
@@ -193,7 +250,11 @@ pub struct PairedRate {
 impl PairedRate {
     /// The paired difference from `(first, second)` outcome pairs.
     pub fn of(pairs: impl IntoIterator<Item = (bool, bool)>) -> PairedRate {
-        let table = PairTable::of(pairs);
+        PairedRate::from_table(PairTable::of(pairs))
+    }
+
+    /// The paired difference of the outcome pairs counted in `table`.
+    pub fn from_table(table: PairTable) -> PairedRate {
         let n = table.n();
         PairedRate {
             table,

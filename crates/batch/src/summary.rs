@@ -18,16 +18,14 @@
 //! interval is Wilson's, inside [0, 1] by construction. The regression gate reads the
 //! estimates as computed.
 
-use std::collections::BTreeMap;
-
 use phantasis_model::Policy;
 use phantasis_runner::meaning::ScenarioKind;
-use phantasis_runner::metrics::Metrics;
 use serde::Serialize;
 
-use crate::estimate::{self, Estimates, Split};
+use crate::batch::Batch;
+use crate::error::BatchError;
+use crate::estimate::{Estimates, Pairs, Pass, Runs, Split, PASSES};
 use crate::metric::Metric;
-use crate::row::{Batch, RunRow};
 use crate::stats::{Interval, Mean, PairedRate, Rate};
 
 /// Identifies the layout of `summary.json`.
@@ -121,68 +119,90 @@ pub struct Paired {
     pub means: Estimates<Mean>,
 }
 
-/// The finished runs of one scenario, plan and ground truth, by run index.
-fn finished<'a>(
-    rows: &'a [RunRow],
-    scenario: &str,
-    plan: Policy,
-    real: bool,
-) -> BTreeMap<u64, &'a Metrics> {
-    rows.iter()
-        .filter(|r| r.scenario == scenario && r.plan == plan && r.suspect_real == Some(real))
-        .filter_map(|r| r.metrics().map(|m| (r.run_index, m)))
-        .collect()
-}
-
-/// Computes every summary of `batch`.
-pub fn summarize(batch: &Batch) -> Summary {
+/// Computes every summary of `batch`, streaming its rows: the plans of a scenario side by
+/// side on their seeds ([`crate::store::Rows::lockstep`]), twice ([`PASSES`]).
+pub fn summarize(batch: &Batch) -> Result<Summary, BatchError> {
     let plans = batch.settings.plans();
-    let scenarios = batch
-        .scenarios
-        .iter()
-        .map(|info| {
-            let mut groups = Vec::new();
-            let mut paired = Vec::new();
-            for real in [false, true] {
-                for &plan in plans {
-                    let runs: Vec<&Metrics> = finished(&batch.rows, &info.name, plan, real)
-                        .into_values()
-                        .collect();
-                    let failed = batch
-                        .rows
-                        .iter()
-                        .filter(|r| r.scenario == info.name && r.plan == plan)
-                        .filter(|r| r.suspect_real == Some(real) && r.metrics().is_none())
-                        .count() as u64;
-                    let (rates, means) = estimate::of_runs(&runs, Metric::ALL);
-                    groups.push(Group {
-                        plan,
-                        suspect_real: real,
-                        runs: runs.len() as u64,
-                        failed,
-                        rates,
-                        means,
-                        splits: estimate::splits(&runs),
-                    });
-                }
-                for (i, &first) in plans.iter().enumerate().rev() {
-                    for &second in &plans[..i] {
-                        paired.push(pair(batch, &info.name, first, second, real));
+    let mut scenarios = Vec::with_capacity(batch.scenarios.len());
+    for info in &batch.scenarios {
+        // Per ground truth (phantom, real): per plan its runs and failures, per pair of plans
+        // (every later one minus every earlier one) the pairs.
+        let mut runs: Vec<Vec<(Runs, u64)>> = (0..2)
+            .map(|_| plans.iter().map(|_| (Runs::new(Metric::ALL), 0)).collect())
+            .collect();
+        let order: Vec<(usize, usize)> = (0..plans.len())
+            .rev()
+            .flat_map(|i| (0..i).map(move |j| (i, j)))
+            .collect();
+        let mut pairs: Vec<Vec<Pairs>> = (0..2)
+            .map(|_| order.iter().map(|_| Pairs::new(Metric::ALL)).collect())
+            .collect();
+        for pass in PASSES {
+            batch.rows.lockstep(&info.name, plans, |rows| {
+                for (p, row) in rows.iter().enumerate() {
+                    let Some(row) = row else { continue };
+                    let Some(real) = row.suspect_real else {
+                        continue;
+                    };
+                    let (group, failed) = &mut runs[usize::from(real)][p];
+                    match row.metrics() {
+                        Some(m) => group.add(pass, m),
+                        None if pass == Pass::First => *failed += 1,
+                        None => {}
                     }
                 }
+                for (k, &(i, j)) in order.iter().enumerate() {
+                    let (Some(x), Some(y)) = (&rows[i], &rows[j]) else {
+                        continue;
+                    };
+                    let (Some(mx), Some(my)) = (x.metrics(), y.metrics()) else {
+                        continue;
+                    };
+                    match (x.suspect_real, y.suspect_real) {
+                        (Some(a), Some(b)) if a == b => {
+                            pairs[usize::from(a)][k].add(pass, mx, my);
+                        }
+                        _ => {}
+                    }
+                }
+            })?;
+        }
+        let mut groups = Vec::new();
+        let mut paired = Vec::new();
+        for real in [false, true] {
+            for (&plan, (group, failed)) in plans.iter().zip(&runs[usize::from(real)]) {
+                groups.push(Group {
+                    plan,
+                    suspect_real: real,
+                    runs: group.n(),
+                    failed: *failed,
+                    rates: group.rates(),
+                    means: group.means(),
+                    splits: group.splits(),
+                });
             }
-            ScenarioSummary {
-                scenario: info.name.clone(),
-                file: info.file.clone(),
-                content_hash: info.content_hash.clone(),
-                kind: info.kind,
-                set: info.set.clone(),
-                groups,
-                paired,
+            for (&(i, j), p) in order.iter().zip(&pairs[usize::from(real)]) {
+                paired.push(Paired {
+                    plan: plans[i],
+                    baseline: plans[j],
+                    suspect_real: real,
+                    pairs: p.n(),
+                    rates: p.rates(),
+                    means: p.means(),
+                });
             }
-        })
-        .collect();
-    Summary {
+        }
+        scenarios.push(ScenarioSummary {
+            scenario: info.name.clone(),
+            file: info.file.clone(),
+            content_hash: info.content_hash.clone(),
+            kind: info.kind,
+            set: info.set.clone(),
+            groups,
+            paired,
+        });
+    }
+    Ok(Summary {
         format: SUMMARY_FORMAT,
         code_version: String::new(),
         base_seed: batch.settings.base_seed(),
@@ -192,27 +212,9 @@ pub fn summarize(batch: &Batch) -> Summary {
         interrupted: batch.interrupted,
         runs_planned: batch.planned,
         runs_finished: batch.rows.len() as u64,
-        runs_failed: batch.failed().count() as u64,
+        runs_failed: batch.rows.failed_count() as u64,
         scenarios,
-    }
-}
-
-fn pair(batch: &Batch, scenario: &str, first: Policy, second: Policy, real: bool) -> Paired {
-    let a = finished(&batch.rows, scenario, first, real);
-    let b = finished(&batch.rows, scenario, second, real);
-    let pairs: Vec<(&Metrics, &Metrics)> = a
-        .iter()
-        .filter_map(|(run, x)| b.get(run).map(|y| (*x, *y)))
-        .collect();
-    let (rates, means) = estimate::of_pairs(&pairs, Metric::ALL);
-    Paired {
-        plan: first,
-        baseline: second,
-        suspect_real: real,
-        pairs: pairs.len() as u64,
-        rates,
-        means,
-    }
+    })
 }
 
 /// `x`, or exactly 0 when it is within [`ZERO_TOL`] of zero.

@@ -10,15 +10,15 @@
 //! difference between two cells is the effect of the swept values alone. The sweep of a run
 //! and the merge of its shards build their summary with the same function ([`assemble`]).
 
-use std::collections::BTreeMap;
-
 use phantasis_model::Policy;
 use phantasis_runner::metrics::Metrics;
 
-use crate::estimate::{self, Estimates};
+use crate::batch::Batch;
+use crate::error::BatchError;
+use crate::estimate::{Estimates, Pairs, Pass, Runs, PASSES};
 use crate::grid::{Cell, Grid};
 use crate::metric::Metric;
-use crate::row::{Batch, FailureLine, RunRow, ScenarioInfo};
+use crate::row::{FailureLine, RunRow, ScenarioInfo};
 use crate::settings::Settings;
 use crate::stats::{Mean, PairedRate, Rate};
 
@@ -45,12 +45,11 @@ pub struct SetSummary {
 }
 
 impl SetSummary {
-    fn of(runs: &[&Metrics]) -> SetSummary {
-        let (rates, means) = estimate::of_runs(runs, swept());
+    fn of(runs: &Runs) -> SetSummary {
         SetSummary {
-            n: runs.len() as u64,
-            rates,
-            means,
+            n: runs.n(),
+            rates: runs.rates(),
+            means: runs.means(),
         }
     }
 
@@ -133,60 +132,76 @@ impl Sweep {
     }
 }
 
-/// The finished runs of `plan` in `batch` with the ground truth `truth` (`None`: all), by
-/// run index.
-fn finished(batch: &Batch, plan: Policy, truth: Option<bool>) -> BTreeMap<u64, &Metrics> {
-    batch
-        .rows
-        .iter()
-        .filter(|r| r.plan == plan)
-        .filter_map(|r| r.metrics().map(|m| (r.run_index, m)))
-        .filter(|(_, m)| truth.is_none_or(|t| m.suspect_real == t))
-        .collect()
+/// Whether a finished run with the suspect's ground truth `real` belongs to the run set of
+/// ground truth `truth` (`None`: all).
+fn in_set(truth: Option<bool>, real: bool) -> bool {
+    truth.is_none_or(|t| t == real)
 }
 
-fn cell_rows(cell: &Cell, batch: &Batch) -> Vec<CellRow> {
+/// The rows of `sweep.csv` of one cell, streaming its rows: the plans side by side on their
+/// seeds, twice ([`PASSES`]).
+fn cell_rows(cell: &Cell, batch: &Batch) -> Result<Vec<CellRow>, BatchError> {
     let plans = batch.settings.plans();
-    plans
+    let mut runs: Vec<[Runs; 3]> = plans
+        .iter()
+        .map(|_| SETS.map(|_| Runs::new(swept())))
+        .collect();
+    // Per plan, its pairs with each earlier plan, per run set.
+    let mut pairs: Vec<Vec<[Pairs; 3]>> = (0..plans.len())
+        .map(|i| (0..i).map(|_| SETS.map(|_| Pairs::new(swept()))).collect())
+        .collect();
+    let mut failed = vec![0_u64; plans.len()];
+    for info in &batch.scenarios {
+        for pass in PASSES {
+            batch.rows.lockstep(&info.name, plans, |rows| {
+                let finished: Vec<Option<&Metrics>> = rows
+                    .iter()
+                    .map(|r| r.as_ref().and_then(RunRow::metrics))
+                    .collect();
+                for (i, row) in rows.iter().enumerate() {
+                    if pass == Pass::First && row.as_ref().is_some_and(|r| r.metrics().is_none()) {
+                        failed[i] += 1;
+                    }
+                    let Some(m) = finished[i] else { continue };
+                    for (set, &(_, truth)) in runs[i].iter_mut().zip(&SETS) {
+                        if in_set(truth, m.suspect_real) {
+                            set.add(pass, m);
+                        }
+                    }
+                    for (j, sets) in pairs[i].iter_mut().enumerate() {
+                        let Some(y) = finished[j] else { continue };
+                        for (set, &(_, truth)) in sets.iter_mut().zip(&SETS) {
+                            if in_set(truth, m.suspect_real) && in_set(truth, y.suspect_real) {
+                                set.add(pass, m, y);
+                            }
+                        }
+                    }
+                }
+            })?;
+        }
+    }
+    Ok(plans
         .iter()
         .enumerate()
-        .map(|(i, &plan)| {
-            let sets = SETS.map(|(_, truth)| {
-                let runs: Vec<&Metrics> = finished(batch, plan, truth).into_values().collect();
-                SetSummary::of(&runs)
-            });
-            let minus = plans[..i]
+        .map(|(i, &plan)| CellRow {
+            cell: cell.clone(),
+            plan,
+            failed: failed[i],
+            sets: [0, 1, 2].map(|k| SetSummary::of(&runs[i][k])),
+            minus: plans[..i]
                 .iter()
-                .map(|&baseline| {
-                    let set = SETS.map(|(_, truth)| {
-                        let base = finished(batch, baseline, truth);
-                        let pairs: Vec<(&Metrics, &Metrics)> = finished(batch, plan, truth)
-                            .into_iter()
-                            .filter_map(|(run, x)| base.get(&run).map(|y| (x, *y)))
-                            .collect();
-                        let (rates, means) = estimate::of_pairs(&pairs, swept());
-                        PairedSet {
-                            pairs: pairs.len() as u64,
-                            rates,
-                            means,
-                        }
+                .zip(&pairs[i])
+                .map(|(&baseline, sets)| {
+                    let set = [0, 1, 2].map(|k| PairedSet {
+                        pairs: sets[k].n(),
+                        rates: sets[k].rates(),
+                        means: sets[k].means(),
                     });
                     (baseline, set)
                 })
-                .collect();
-            CellRow {
-                cell: cell.clone(),
-                plan,
-                failed: batch
-                    .rows
-                    .iter()
-                    .filter(|r| r.plan == plan && r.metrics().is_none())
-                    .count() as u64,
-                sets,
-                minus,
-            }
+                .collect(),
         })
-        .collect()
+        .collect())
 }
 
 /// What a sweep is of: its scenario, settings and grid.
@@ -201,15 +216,24 @@ pub struct Swept<'a> {
 }
 
 /// The sweep of the per-cell batches (in grid order): its rows and failures.
-pub fn assemble(swept: Swept<'_>, batches: Vec<Batch>, interrupted: bool) -> Sweep {
+pub fn assemble(
+    swept: Swept<'_>,
+    batches: Vec<Batch>,
+    interrupted: bool,
+) -> Result<Sweep, BatchError> {
     let mut rows = Vec::new();
     let mut failures = Vec::new();
     for (cell, batch) in swept.grid.cells().iter().zip(&batches) {
         let described = swept.grid.describe(cell);
-        failures.extend(batch.failed().map(|row| (described.clone(), row.clone())));
-        rows.extend(cell_rows(cell, batch));
+        failures.extend(
+            batch
+                .failed()?
+                .into_iter()
+                .map(|row| (described.clone(), row)),
+        );
+        rows.extend(cell_rows(cell, batch)?);
     }
-    Sweep {
+    Ok(Sweep {
         scenario: swept.scenario.clone(),
         settings: swept.settings.clone(),
         grid: swept.grid.clone(),
@@ -217,7 +241,7 @@ pub fn assemble(swept: Swept<'_>, batches: Vec<Batch>, interrupted: bool) -> Swe
         batches,
         failures,
         interrupted,
-    }
+    })
 }
 
 /// Whether C's advantage holds in one cell (point estimates over the cell's runs).

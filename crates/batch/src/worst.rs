@@ -8,42 +8,63 @@
 use std::path::{Path, PathBuf};
 
 use phantasis_model::Policy;
-use phantasis_runner::metrics::Metrics;
 use phantasis_runner::replay_mcap;
 use phantasis_scenario::Scenario;
 use rayon::prelude::*;
 
+use crate::batch::Batch;
 use crate::engine::thread_pool;
 use crate::error::BatchError;
-use crate::row::{Batch, RunRow, ScenarioSet};
+use crate::row::{RunRow, ScenarioSet};
 
 /// The `k` worst finished runs of `plan` in `scenario`: collisions first, then the hardest
 /// braking (largest `max_decel`), ties by run index.
-pub fn worst_runs<'a>(batch: &'a Batch, scenario: &str, plan: Policy, k: usize) -> Vec<&'a RunRow> {
-    let mut rows: Vec<(&RunRow, &Metrics)> = batch
-        .rows
-        .iter()
-        .filter(|r| r.scenario == scenario && r.plan == plan)
-        .filter_map(|r| r.metrics().map(|m| (r, m)))
-        .collect();
-    rows.sort_by(|(ra, a), (rb, b)| {
-        b.collision
-            .cmp(&a.collision)
-            .then(b.max_decel.total_cmp(&a.max_decel))
-            .then(ra.run_index.cmp(&rb.run_index))
-    });
-    rows.into_iter().take(k).map(|(r, _)| r).collect()
+pub fn worst_runs(
+    batch: &Batch,
+    scenario: &str,
+    plan: Policy,
+    k: usize,
+) -> Result<Vec<RunRow>, BatchError> {
+    // The ranking is a total order: the k first of the rows streamed through a list kept
+    // sorted and cut at k are the k first of the sorted rows.
+    let mut worst: Vec<(RunRow, bool, f64)> = Vec::with_capacity(k + 1);
+    if k == 0 {
+        return Ok(Vec::new());
+    }
+    for row in batch.rows.stream(scenario, plan) {
+        let row = row?;
+        let Some(m) = row.metrics() else { continue };
+        let (collision, decel) = (m.collision, m.max_decel);
+        let before = |(w, c, d): &(RunRow, bool, f64)| {
+            c.cmp(&collision)
+                .reverse()
+                .then(d.total_cmp(&decel).reverse())
+                .then(w.run_index.cmp(&row.run_index))
+                .is_lt()
+        };
+        let at = worst.partition_point(before);
+        if at < k {
+            worst.insert(at, (row, collision, decel));
+            worst.truncate(k);
+        }
+    }
+    Ok(worst.into_iter().map(|(row, _, _)| row).collect())
 }
 
 /// Every worst run of `batch` to log, in scenario, plan, rank order.
-pub fn logged_runs(batch: &Batch) -> impl Iterator<Item = &RunRow> {
-    batch.scenarios.iter().flat_map(move |info| {
-        batch
-            .settings
-            .plans()
-            .iter()
-            .flat_map(move |&plan| worst_runs(batch, &info.name, plan, batch.settings.log_worst()))
-    })
+pub fn logged_runs(batch: &Batch) -> Result<Vec<RunRow>, BatchError> {
+    let mut runs = Vec::new();
+    for info in &batch.scenarios {
+        for &plan in batch.settings.plans() {
+            runs.extend(worst_runs(
+                batch,
+                &info.name,
+                plan,
+                batch.settings.log_worst(),
+            )?);
+        }
+    }
+    Ok(runs)
 }
 
 /// The log file of a run: `<scenario>_<plan>_seed<seed>.mcap`.
@@ -62,7 +83,9 @@ pub fn write_worst_logs(
     dir: &Path,
     version: &str,
 ) -> Result<Vec<PathBuf>, BatchError> {
-    let runs: Vec<(&RunRow, &Scenario)> = logged_runs(batch)
+    let logged = logged_runs(batch)?;
+    let runs: Vec<(&RunRow, &Scenario)> = logged
+        .iter()
         .filter_map(|row| scenarios.find(&row.scenario).map(|s| (row, s)))
         .collect();
     let pool = thread_pool(batch.settings.threads())?;

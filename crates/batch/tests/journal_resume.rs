@@ -69,7 +69,10 @@ fn a_stopped_mc_resumes_from_its_journal_to_the_same_files() {
     // Only the runs the journal lacked ran; the batch is whole.
     assert_eq!(count.count(), 60 - first);
     assert!(!rest.interrupted);
-    assert_eq!(rest.rows, full.rows);
+    assert_eq!(
+        rest.rows.to_vec().expect("rows"),
+        full.rows.to_vec().expect("rows")
+    );
     write_results(&rest, &set, &resumed, common::VERSION).expect("written");
     journal::remove(&resumed).expect("removed");
     assert_same_files(&whole, &resumed, &[]);
@@ -96,7 +99,7 @@ fn a_stopped_sweep_resumes_from_its_journal_to_the_same_files() {
     let (whole, resumed) = (root.path().join("whole"), root.path().join("resumed"));
     let never = AtomicBool::new(false);
     let cells = run_batch(&work, Selection::default(), &[], &never, simulate).expect("sweep");
-    write_sweep(&assemble(swept, cells, false), &whole).expect("written");
+    write_sweep(&assemble(swept, cells, false).expect("rows"), &whole).expect("written");
 
     // One worker, stopped after 11 of 18 runs: all of cell 0 and 2 runs of cell 1.
     std::fs::create_dir_all(&resumed).expect("dir");
@@ -133,7 +136,7 @@ fn a_stopped_sweep_resumes_from_its_journal_to_the_same_files() {
     let rest = run_batch(&work, selection, &[&journal, &count], &never, simulate).expect("rest");
     assert_eq!(count.count(), 18 - 11);
     assert!(rest.iter().all(|cell| !cell.interrupted));
-    write_sweep(&assemble(swept, rest, false), &resumed).expect("written");
+    write_sweep(&assemble(swept, rest, false).expect("rows"), &resumed).expect("written");
     journal::remove(&resumed).expect("removed");
     assert_same_files(&whole, &resumed, &[]);
 }

@@ -10,10 +10,11 @@ use std::path::{Path, PathBuf};
 
 use common::{files, scenarios, settings};
 
+use phantasis_batch::batch::Batch;
 use phantasis_batch::engine::simulate;
 use phantasis_batch::output::write_results;
 use phantasis_batch::records::WALL_CLOCK_FILES;
-use phantasis_batch::row::{Batch, ScenarioSet};
+use phantasis_batch::row::ScenarioSet;
 use phantasis_model::Policy;
 use phantasis_planner::Workspace;
 use phantasis_runner::replan_times::ReplanTimes;
@@ -80,13 +81,14 @@ fn rows_carry_derived_seeds_and_reproduce_single_runs() {
     let set = scenarios(&["phantom_ahead"]);
     let b = batch(&set, 2);
     // Sorted by plan, then run index; every plan of one run index shares its seed.
-    let keys: Vec<(Policy, u64)> = b.rows.iter().map(|r| (r.plan, r.run_index)).collect();
+    let rows = b.rows.to_vec().expect("rows");
+    let keys: Vec<(Policy, u64)> = rows.iter().map(|r| (r.plan, r.run_index)).collect();
     let expected: Vec<(Policy, u64)> = [Policy::A, Policy::B, Policy::C]
         .into_iter()
         .flat_map(|p| (0..RUNS).map(move |i| (p, i)))
         .collect();
     assert_eq!(keys, expected);
-    for row in &b.rows {
+    for row in &rows {
         assert_eq!(
             row.seed,
             run_seed(BASE_SEED, "phantom_ahead", row.run_index)
@@ -117,7 +119,7 @@ fn rows_carry_derived_seeds_and_reproduce_single_runs() {
             row.run_index
         );
     }
-    let seeds: Vec<u64> = b.rows.iter().take(RUNS as usize).map(|r| r.seed).collect();
+    let seeds: Vec<u64> = rows.iter().take(RUNS as usize).map(|r| r.seed).collect();
     let mut distinct = seeds.clone();
     distinct.sort_unstable();
     distinct.dedup();

@@ -50,9 +50,9 @@ fn a_failing_run_is_recorded_and_the_rest_completes() {
     assert!(!batch.interrupted);
     assert_eq!(batch.rows.len() as u64, 3 * RUNS);
     assert_eq!(tick.count() as u64, 3 * RUNS);
-    let failed: Vec<_> = batch.failed().collect();
+    let failed = batch.failed().expect("rows");
     assert_eq!(failed.len(), 2);
-    let (panicked, errored) = (failed[0], failed[1]);
+    let (panicked, errored) = (&failed[0], &failed[1]);
     assert_eq!((panicked.plan, panicked.run_index), (Policy::B, 2));
     assert_eq!(
         panicked.outcome,
@@ -78,6 +78,8 @@ fn a_failing_run_is_recorded_and_the_rest_completes() {
     );
     for row in batch
         .rows
+        .to_vec()
+        .expect("rows")
         .iter()
         .filter(|r| matches!(r.outcome, Outcome::Ok(_)))
     {
@@ -87,7 +89,7 @@ fn a_failing_run_is_recorded_and_the_rest_completes() {
     // The records: the failed row with empty metrics and its message; the summary counts it
     // as failed and leaves it out of the estimates.
     let dir = tempfile::tempdir().expect("tmp");
-    let summary = summarize(&batch);
+    let summary = summarize(&batch).expect("summary");
     write_tables(&batch, dir.path(), common::VERSION).expect("written");
     let csv = std::fs::read_to_string(dir.path().join("runs.csv")).expect("runs.csv");
     let lines: Vec<&str> = csv.lines().collect();
@@ -134,7 +136,7 @@ fn a_failing_run_is_recorded_and_the_rest_completes() {
 #[test]
 fn paired_summaries_use_the_same_seeds() {
     let batch = common::mc(&scenarios(&["free_road"]), &settings(1), faulty);
-    let summary = summarize(&batch);
+    let summary = summarize(&batch).expect("summary");
     let s = &summary.scenarios[0];
     let phantom_c_minus_a = s
         .paired
@@ -207,7 +209,7 @@ fn stopping_keeps_what_finished_and_marks_the_batch() {
     assert_eq!(batch.rows.len(), 5);
     assert_eq!(batch.planned, 3 * RUNS);
     let dir = tempfile::tempdir().expect("tmp");
-    let summary = summarize(&batch);
+    let summary = summarize(&batch).expect("summary");
     assert!(summary.interrupted);
     assert_eq!(summary.runs_finished, 5);
     write_tables(&batch, dir.path(), common::VERSION).expect("written");
@@ -230,6 +232,7 @@ fn worst_runs_rank_collisions_then_deceleration_then_index() {
         Ok(m)
     });
     let ranked: Vec<u64> = worst_runs(&batch, "free_road", Policy::B, 5)
+        .expect("rows")
         .iter()
         .map(|r| r.run_index)
         .collect();
@@ -238,7 +241,7 @@ fn worst_runs_rank_collisions_then_deceleration_then_index() {
     assert_eq!(ranked, vec![6, 3, 8, 9, 7]);
     let row = RunRow {
         seed: 42,
-        ..batch.rows[0].clone()
+        ..batch.rows.to_vec().expect("rows")[0].clone()
     };
     assert_eq!((row.scenario.as_str(), row.plan), ("free_road", Policy::A));
     assert_eq!(log_name(&row), "free_road_A_seed42.mcap");
@@ -253,7 +256,7 @@ fn the_collision_rate_is_split_by_avoidable() {
         &settings(1),
         common::stand_in_run,
     );
-    let summary = summarize(&batch);
+    let summary = summarize(&batch).expect("summary");
     let group = |plan, real| {
         summary.scenarios[0]
             .groups

@@ -8,8 +8,9 @@ use std::collections::BTreeMap;
 use phantasis_batch::baseline::{
     self, Baseline, Config, GroupStat, MeanStat, RateStat, ScenarioStat,
 };
+use phantasis_batch::batch::Batch;
 use phantasis_batch::regress::{self, Verdict, Z_99};
-use phantasis_batch::row::{Batch, Outcome, RunRow, ScenarioInfo};
+use phantasis_batch::row::{Outcome, RunRow, ScenarioInfo};
 use phantasis_model::Policy;
 use phantasis_runner::metrics::Metrics;
 
@@ -195,7 +196,7 @@ fn batch(n: u64, outcome: impl Fn(Policy, u64) -> (bool, bool, bool)) -> Batch {
         set: Vec::new(),
     }];
     let settings = common::settings(n, &[Policy::B, Policy::C], 1, 0, 0);
-    Batch::new(settings, scenarios, Vec::new(), rows, 2 * n, false)
+    Batch::new(settings, scenarios, Vec::new(), rows, 2 * n, false).expect("rows")
 }
 
 #[test]
@@ -203,9 +204,9 @@ fn invariants_use_mcnemar_for_collisions_and_strict_order_for_phantom_harsh_brak
     // Real suspects, no harsh brake; C alone collides on the first k seeds.
     let collide = |k: u64| batch(40, move |plan, i| (true, plan == Policy::C && i < k, false));
     // 8 discordant pairs all against C: p = 2 · 2⁻⁸ = 0.0078 < 0.01, violated.
-    assert_eq!(regress::invariants(&collide(8)).len(), 1);
+    assert_eq!(regress::invariants(&collide(8)).expect("rows").len(), 1);
     // 7: p = 2 · 2⁻⁷ = 0.0156, within tolerance.
-    assert!(regress::invariants(&collide(7)).is_empty());
+    assert!(regress::invariants(&collide(7)).expect("rows").is_empty());
     // Phantom suspects: B brakes harshly on seeds < kb, C on seeds < kc.
     let harsh = |kb: u64, kc: u64| {
         batch(20, move |plan, i| {
@@ -216,19 +217,22 @@ fn invariants_use_mcnemar_for_collisions_and_strict_order_for_phantom_harsh_brak
             )
         })
     };
-    assert!(regress::invariants(&harsh(3, 2)).is_empty());
-    assert_eq!(regress::invariants(&harsh(3, 3)).len(), 1);
-    assert_eq!(regress::invariants(&harsh(0, 1)).len(), 1);
-    assert!(regress::invariants(&harsh(0, 0)).is_empty());
+    assert!(regress::invariants(&harsh(3, 2)).expect("rows").is_empty());
+    assert_eq!(regress::invariants(&harsh(3, 3)).expect("rows").len(), 1);
+    assert_eq!(regress::invariants(&harsh(0, 1)).expect("rows").len(), 1);
+    assert!(regress::invariants(&harsh(0, 0)).expect("rows").is_empty());
 }
 
 #[test]
 fn baseline_files_round_trip_and_are_written_atomically() {
     let dir = tempfile::tempdir().expect("tempdir");
     let path = dir.path().join("sub/baseline.json");
-    let measured = baseline::round_trip(&baseline::measure(&batch(5, |plan, i| {
-        (i % 2 == 0, plan == Policy::B && i == 1, i == 3)
-    })));
+    let measured = baseline::round_trip(
+        &baseline::measure(&batch(5, |plan, i| {
+            (i % 2 == 0, plan == Policy::B && i == 1, i == 3)
+        }))
+        .expect("rows"),
+    );
     let recorded = Baseline {
         format: baseline::BASELINE_FORMAT.into(),
         platform: baseline::platform(),

@@ -87,7 +87,8 @@ fn three_mc_shards_merge_into_the_unsharded_files() {
             })
             .collect()
     };
-    assert_eq!(deterministic(&b.rows), deterministic(&batch.rows));
+    let rows = |b: &phantasis_batch::batch::Batch| b.rows.to_vec().expect("rows");
+    assert_eq!(deterministic(&rows(&b)), deterministic(&rows(&batch)));
     // Everything but the wall-clock timing.csv, byte for byte; 6 logs among them.
     assert_same_files(&whole, &merged, &WALL_CLOCK_FILES);
     let logs = std::fs::read_dir(merged.join("logs"))
@@ -126,7 +127,7 @@ fn sweep_shards_merge_into_the_unsharded_sweep() {
     let root = tempfile::tempdir().expect("tmp");
     let whole = root.path().join("whole");
     let cells = run_batch(&work, Selection::default(), &[], &never, simulate).expect("sweep");
-    write_sweep(&assemble(swept, cells, false), &whole).expect("written");
+    write_sweep(&assemble(swept, cells, false).expect("rows"), &whole).expect("written");
     let mut dirs = Vec::new();
     for k in 1..=2 {
         let shard = Shard { k, n: 2 };

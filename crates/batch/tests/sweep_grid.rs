@@ -51,7 +51,7 @@ fn run(
         settings: &settings,
         grid,
     };
-    assemble(swept, batches, false)
+    assemble(swept, batches, false).expect("rows")
 }
 
 fn problems(name: &str, axes: Vec<AxisSpec>) -> Vec<String> {
@@ -288,6 +288,8 @@ fn cells_share_seeds_and_a_swept_draw_leaves_the_others() {
     let draws = |cell: usize| -> BTreeMap<(u64, Policy), Vec<(String, f64)>> {
         sweep.batches[cell]
             .rows
+            .to_vec()
+            .expect("rows")
             .iter()
             .map(|r| ((r.run_index, r.plan), r.drawn.clone()))
             .collect()
@@ -320,11 +322,9 @@ fn sweep_csv_holds_paired_differences_and_threads_do_not_matter() {
     assert_eq!(text.lines().count(), 1 + 2 * 3);
     // C − B of cell 1 against the runs themselves: the paired rate of the per-seed outcomes
     // and the mean of the per-seed differences.
-    let batch = &one.batches[1];
+    let rows = one.batches[1].rows.to_vec().expect("rows");
     let by = |plan: Policy| -> BTreeMap<u64, &phantasis_runner::metrics::Metrics> {
-        batch
-            .rows
-            .iter()
+        rows.iter()
             .filter(|r| r.plan == plan)
             .filter_map(|r| r.metrics().map(|m| (r.run_index, m)))
             .collect()

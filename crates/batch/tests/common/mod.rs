@@ -9,11 +9,12 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
+use phantasis_batch::batch::Batch;
 use phantasis_batch::codec::Schema;
 use phantasis_batch::config::RunConfig;
 use phantasis_batch::engine::{run_mc, Job, Selection};
 use phantasis_batch::grid::{cell_scenarios, AxisSpec, Grid, GridAxes};
-use phantasis_batch::row::{Batch, RunRow, ScenarioSet};
+use phantasis_batch::row::{RunRow, ScenarioSet};
 use phantasis_batch::settings::{Plans, Settings, SettingsBuilder};
 use phantasis_batch::sink::Sink;
 use phantasis_batch::work::Work;

@@ -179,10 +179,15 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
          plots/, logs/",
         out.display()
     )?;
-    for line in mc_lines(&summarize(&batch).reported(load::CODE_VERSION)) {
+    for line in mc_lines(&summarize(&batch)?.reported(load::CODE_VERSION)) {
         outln!("{line}")?;
     }
-    let failed = load::report_failures(batch.failed().map(|row| FailureLine { cell: None, row }));
+    let failed = load::report_failures(
+        batch
+            .failed()?
+            .iter()
+            .map(|row| FailureLine { cell: None, row }),
+    );
     if batch.interrupted {
         eprintln!(
             "phantasis: interrupted; {} of {} runs finished and were written, without \

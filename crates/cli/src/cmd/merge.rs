@@ -40,9 +40,12 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         written.len()
     )?;
     let failed = match &merged {
-        Merged::Mc(batch) => {
-            load::report_failures(batch.failed().map(|row| FailureLine { cell: None, row }))
-        }
+        Merged::Mc(batch) => load::report_failures(
+            batch
+                .failed()?
+                .iter()
+                .map(|row| FailureLine { cell: None, row }),
+        ),
         Merged::Sweep(sweep) => load::report_failures(sweep.failure_lines()),
     };
     Ok(if failed {

@@ -186,8 +186,8 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let never = AtomicBool::new(false);
     let work = Work::mc(&scenarios, &settings);
     let batch = run_mc(&work, Selection::default(), &[], &never, simulate)?;
-    let measured = baseline::round_trip(&baseline::measure(&batch));
-    let violations = regress::invariants(&batch);
+    let measured = baseline::round_trip(&baseline::measure(&batch)?);
+    let violations = regress::invariants(&batch)?;
     let platform = baseline::platform();
 
     let mut code = ExitCode::SUCCESS;
@@ -307,7 +307,12 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     if violations.is_empty() {
         outln!("invariants hold: C collides no more than B (McNemar, 1 %), C brakes harshly less than B on phantom runs")?;
     }
-    if super::load::report_failures(batch.failed().map(|row| FailureLine { cell: None, row })) {
+    if super::load::report_failures(
+        batch
+            .failed()?
+            .iter()
+            .map(|row| FailureLine { cell: None, row }),
+    ) {
         code = ExitCode::from(1);
     }
     Ok(code)

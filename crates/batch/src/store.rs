@@ -1,0 +1,437 @@
+//! Where a batch keeps its rows: a temporary file, not memory, so a batch's memory does not
+//! grow with its runs.
+//!
+//! Rows are written as they arrive, in the journal's layout ([`Layout::Journal`]: the one
+//! row schema, which reads back bit for bit; a row's draws are those of the batch's draw
+//! columns), into one anonymous temporary file per batch run ([`Spill`]: the operating
+//! system removes it when its last handle closes, so a killed process leaves nothing
+//! behind). Rows of one scenario and plan (a *group*) are buffered together and written in
+//! extents of up to [`EXTENT_BYTES`]; the buffers are written out whenever the scenario
+//! changes, so at most one scenario's buffers are held. What stays in memory per group is
+//! its list of extents.
+//!
+//! [`Rows`] reads the rows back an extent at a time and decodes them a row at a time: every
+//! row in record order ([`Rows::iter`]), one group in run order ([`Rows::stream`]), or the
+//! plans of a scenario side by side on their run indices ([`Rows::lockstep`]: the paired
+//! comparisons). The engine hands rows over in job order (scenario, then run index), so a
+//! fresh batch's groups are in run order as written. A group whose rows arrived out of run
+//! order (a resumed journal's rows before the new ones, a merge's shards one after the
+//! other) is read into memory once when the rows are finished, sorted and written again.
+
+use std::fmt;
+use std::fs::File;
+use std::io::{Cursor, Read, Seek, SeekFrom, Write};
+use std::sync::{Arc, Mutex};
+
+use csv::StringRecord;
+use phantasis_model::Policy;
+
+use crate::codec::{columns, Columns, Fields, Layout, Line, Schema};
+use crate::error::BatchError;
+use crate::row::{RunRow, ScenarioInfo};
+
+/// A group's buffer is written out when it holds this many bytes.
+pub const EXTENT_BYTES: usize = 64 * 1024;
+
+/// The error of the temporary file: an I/O error (exit 74), named by the directory it is in.
+fn spill_error(e: impl fmt::Display) -> BatchError {
+    BatchError::io(
+        &std::env::temp_dir(),
+        std::io::Error::other(format!("the temporary file of the batch's rows: {e}")),
+    )
+}
+
+/// A stretch of the temporary file: `len` bytes from `offset`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Extent {
+    offset: u64,
+    len: u64,
+}
+
+/// The temporary file of a batch's rows, shared by the rows of all its cells.
+pub struct Spill {
+    file: Mutex<(File, u64)>,
+}
+
+impl fmt::Debug for Spill {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("Spill")
+    }
+}
+
+impl Spill {
+    /// A new, empty temporary file (in the system's temporary directory).
+    pub fn new() -> Result<Arc<Spill>, BatchError> {
+        let file = tempfile::tempfile().map_err(spill_error)?;
+        Ok(Arc::new(Spill {
+            file: Mutex::new((file, 0)),
+        }))
+    }
+
+    fn append(&self, bytes: &[u8]) -> Result<Extent, BatchError> {
+        let mut held = self.file.lock().unwrap_or_else(|p| p.into_inner());
+        let (file, end) = &mut *held;
+        file.seek(SeekFrom::Start(*end)).map_err(spill_error)?;
+        file.write_all(bytes).map_err(spill_error)?;
+        let extent = Extent {
+            offset: *end,
+            len: bytes.len() as u64,
+        };
+        *end += extent.len;
+        Ok(extent)
+    }
+
+    fn read(&self, extent: Extent) -> Result<Vec<u8>, BatchError> {
+        let mut held = self.file.lock().unwrap_or_else(|p| p.into_inner());
+        let (file, _) = &mut *held;
+        file.seek(SeekFrom::Start(extent.offset))
+            .map_err(spill_error)?;
+        let mut bytes = vec![0; extent.len as usize];
+        file.read_exact(&mut bytes).map_err(spill_error)?;
+        Ok(bytes)
+    }
+}
+
+/// The rows of one scenario and plan.
+#[derive(Debug, Clone)]
+struct Group {
+    scenario: String,
+    plan: Policy,
+    extents: Vec<Extent>,
+    rows: usize,
+}
+
+/// A group while rows arrive.
+#[derive(Debug)]
+struct Pending {
+    group: Group,
+    buffer: Vec<u8>,
+    last_run: Option<u64>,
+    in_order: bool,
+}
+
+/// The codec of the temporary file: the journal's layout with a batch's draw columns.
+#[derive(Debug, Clone)]
+struct Codec {
+    spill: Arc<Spill>,
+    schema: Schema,
+    header: Arc<Columns>,
+}
+
+impl Codec {
+    fn encode(&self, row: &RunRow, out: &mut Vec<u8>) -> Result<(), BatchError> {
+        let line = Line::journal(&self.schema, 0, row);
+        let mut writer = csv::WriterBuilder::new()
+            .has_headers(false)
+            .buffer_capacity(4096)
+            .from_writer(out);
+        writer.write_record(line.fields()).map_err(spill_error)?;
+        writer.flush().map_err(spill_error)
+    }
+
+    /// The reader of the rows of `extent`.
+    fn open(&self, extent: Extent) -> Result<csv::Reader<Cursor<Vec<u8>>>, BatchError> {
+        let bytes = self.spill.read(extent)?;
+        Ok(csv::ReaderBuilder::new()
+            .has_headers(false)
+            .from_reader(Cursor::new(bytes)))
+    }
+
+    /// The row of `record`, a line of the temporary file.
+    fn decode(&self, record: &StringRecord) -> Result<RunRow, BatchError> {
+        let fields = Fields::with(&self.header, record).map_err(spill_error)?;
+        Ok(fields.decode().map_err(spill_error)?.1)
+    }
+
+    /// The rows of `group`, in the order they were written, a row at a time.
+    fn stream<'a>(&'a self, group: Option<&'a Group>) -> Stream<'a> {
+        Stream {
+            codec: self,
+            extents: group.map_or(&[][..], |g| &g.extents).iter(),
+            reader: None,
+            record: StringRecord::new(),
+        }
+    }
+}
+
+/// The rows of one scenario and plan, in run order, read an extent and decoded a row at a
+/// time.
+pub struct Stream<'a> {
+    codec: &'a Codec,
+    extents: std::slice::Iter<'a, Extent>,
+    reader: Option<csv::Reader<Cursor<Vec<u8>>>>,
+    record: StringRecord,
+}
+
+impl Stream<'_> {
+    fn next_row(&mut self) -> Result<Option<RunRow>, BatchError> {
+        loop {
+            if let Some(reader) = &mut self.reader {
+                if reader.read_record(&mut self.record).map_err(spill_error)? {
+                    return self.codec.decode(&self.record).map(Some);
+                }
+                self.reader = None;
+            }
+            let Some(&extent) = self.extents.next() else {
+                return Ok(None);
+            };
+            self.reader = Some(self.codec.open(extent)?);
+        }
+    }
+}
+
+impl Iterator for Stream<'_> {
+    type Item = Result<RunRow, BatchError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        match self.next_row() {
+            Ok(row) => row.map(Ok),
+            Err(e) => {
+                // The stream ends at its first error.
+                self.extents = [].iter();
+                self.reader = None;
+                Some(Err(e))
+            }
+        }
+    }
+}
+
+/// Rows of a batch as they arrive, in any order.
+#[derive(Debug)]
+pub struct RowsBuilder {
+    codec: Codec,
+    pending: Vec<Pending>,
+    scenario: Option<String>,
+    failed: usize,
+}
+
+impl RowsBuilder {
+    /// Rows with the draw columns `draws`, kept in `spill`.
+    pub fn new(spill: Arc<Spill>, draws: Vec<String>) -> RowsBuilder {
+        let schema = Schema {
+            draws,
+            axes: Vec::new(),
+        };
+        let header = Columns::new(columns(Layout::Journal, &schema));
+        RowsBuilder {
+            codec: Codec {
+                spill,
+                schema,
+                header,
+            },
+            pending: Vec::new(),
+            scenario: None,
+            failed: 0,
+        }
+    }
+
+    /// Adds `row`.
+    pub fn push(&mut self, row: &RunRow) -> Result<(), BatchError> {
+        if self.scenario.as_deref() != Some(row.scenario.as_str()) {
+            self.write_out()?;
+            self.scenario = Some(row.scenario.clone());
+        }
+        let at = match self
+            .pending
+            .iter()
+            .position(|p| p.group.plan == row.plan && p.group.scenario == row.scenario)
+        {
+            Some(at) => at,
+            None => {
+                self.pending.push(Pending {
+                    group: Group {
+                        scenario: row.scenario.clone(),
+                        plan: row.plan,
+                        extents: Vec::new(),
+                        rows: 0,
+                    },
+                    buffer: Vec::new(),
+                    last_run: None,
+                    in_order: true,
+                });
+                self.pending.len() - 1
+            }
+        };
+        let p = &mut self.pending[at];
+        self.codec.encode(row, &mut p.buffer)?;
+        p.in_order &= p.last_run.is_none_or(|last| last < row.run_index);
+        p.last_run = Some(row.run_index);
+        p.group.rows += 1;
+        if row.metrics().is_none() {
+            self.failed += 1;
+        }
+        if p.buffer.len() >= EXTENT_BYTES {
+            let extent = self.codec.spill.append(&p.buffer)?;
+            p.group.extents.push(extent);
+            p.buffer.clear();
+        }
+        Ok(())
+    }
+
+    /// Writes every buffer out (and frees it).
+    fn write_out(&mut self) -> Result<(), BatchError> {
+        for p in &mut self.pending {
+            if !p.buffer.is_empty() {
+                let extent = self.codec.spill.append(&p.buffer)?;
+                p.group.extents.push(extent);
+            }
+            p.buffer = Vec::new();
+        }
+        Ok(())
+    }
+
+    /// The rows, their groups in record order: by scenario in the order of `scenarios`,
+    /// then plan; each group in run order.
+    pub fn finish(mut self, scenarios: &[ScenarioInfo]) -> Result<Rows, BatchError> {
+        self.write_out()?;
+        let mut groups = Vec::with_capacity(self.pending.len());
+        for p in self.pending {
+            let mut group = p.group;
+            if !p.in_order {
+                // Rows of a resumed journal or of a merge's shards: sorted in memory, once.
+                let mut rows: Vec<RunRow> =
+                    self.codec.stream(Some(&group)).collect::<Result<_, _>>()?;
+                rows.sort_by_key(|r| r.run_index);
+                group.extents.clear();
+                let mut bytes = Vec::new();
+                for row in &rows {
+                    self.codec.encode(row, &mut bytes)?;
+                    if bytes.len() >= EXTENT_BYTES {
+                        group.extents.push(self.codec.spill.append(&bytes)?);
+                        bytes.clear();
+                    }
+                }
+                if !bytes.is_empty() {
+                    group.extents.push(self.codec.spill.append(&bytes)?);
+                }
+            }
+            groups.push(group);
+        }
+        let rank = |name: &str| scenarios.iter().position(|s| s.name == name);
+        groups.sort_by_key(|g| (rank(&g.scenario), g.plan));
+        Ok(Rows {
+            len: groups.iter().map(|g| g.rows).sum(),
+            failed: self.failed,
+            groups,
+            codec: self.codec,
+        })
+    }
+}
+
+/// The rows of a finished (or interrupted) batch, kept in its temporary file, sorted by
+/// scenario (in the batch's order), plan, run index: the row order of every record.
+#[derive(Debug, Clone)]
+pub struct Rows {
+    codec: Codec,
+    groups: Vec<Group>,
+    len: usize,
+    failed: usize,
+}
+
+impl Rows {
+    /// `rows` (in any order), kept in a new temporary file.
+    pub fn of(
+        rows: &[RunRow],
+        draws: Vec<String>,
+        scenarios: &[ScenarioInfo],
+    ) -> Result<Rows, BatchError> {
+        let mut builder = RowsBuilder::new(Spill::new()?, draws);
+        for row in rows {
+            builder.push(row)?;
+        }
+        builder.finish(scenarios)
+    }
+
+    /// How many rows (runs that finished or failed).
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// How many of them failed.
+    pub fn failed_count(&self) -> usize {
+        self.failed
+    }
+
+    /// The rows of `plan` in `scenario`, in run order (none if it has none), read an extent
+    /// at a time.
+    pub fn stream(&self, scenario: &str, plan: Policy) -> Stream<'_> {
+        let group = self
+            .groups
+            .iter()
+            .find(|g| g.plan == plan && g.scenario == scenario);
+        self.codec.stream(group)
+    }
+
+    /// Every run index of `scenario` that a row of one of `plans` has, in ascending order,
+    /// with the row of each plan (`None` where the plan has none), handed to `each`: the
+    /// runs of several plans side by side on their common seeds, read an extent at a time.
+    pub fn lockstep(
+        &self,
+        scenario: &str,
+        plans: &[Policy],
+        mut each: impl FnMut(&[Option<RunRow>]),
+    ) -> Result<(), BatchError> {
+        let mut streams: Vec<_> = plans
+            .iter()
+            .map(|&plan| self.stream(scenario, plan).peekable())
+            .collect();
+        let mut at: Vec<Option<RunRow>> = vec![None; plans.len()];
+        loop {
+            let mut next: Option<u64> = None;
+            for stream in &mut streams {
+                match stream.peek() {
+                    Some(Ok(row)) => {
+                        next = Some(next.map_or(row.run_index, |n| n.min(row.run_index)));
+                    }
+                    Some(Err(_)) => {
+                        if let Some(Err(e)) = stream.next() {
+                            return Err(e);
+                        }
+                    }
+                    None => {}
+                }
+            }
+            let Some(run) = next else {
+                return Ok(());
+            };
+            for (stream, slot) in streams.iter_mut().zip(&mut at) {
+                *slot = match stream.peek() {
+                    Some(Ok(row)) if row.run_index == run => stream.next().and_then(Result::ok),
+                    _ => None,
+                };
+            }
+            each(&at);
+        }
+    }
+
+    /// Every row in record order, read an extent at a time.
+    pub fn iter(&self) -> impl Iterator<Item = Result<RunRow, BatchError>> + '_ {
+        self.groups
+            .iter()
+            .flat_map(|group| self.codec.stream(Some(group)))
+    }
+
+    /// Every row, in record order, in memory.
+    pub fn to_vec(&self) -> Result<Vec<RunRow>, BatchError> {
+        self.iter().collect()
+    }
+
+    /// The failed rows, in record order.
+    pub fn failed(&self) -> Result<Vec<RunRow>, BatchError> {
+        let mut failed = Vec::new();
+        if self.failed > 0 {
+            for row in self.iter() {
+                let row = row?;
+                if row.metrics().is_none() {
+                    failed.push(row);
+                }
+            }
+        }
+        Ok(failed)
+    }
+}
