@@ -114,7 +114,13 @@ where
     let mut cells: Vec<RowsBuilder> = (0..work.cells())
         .map(|_| RowsBuilder::new(spill.clone(), draws.clone()))
         .collect();
-    for (cell, row) in &selection.recorded {
+    // The recorded rows in run order (a journal holds them in the order they finished), so
+    // that each group's recorded and new rows are two sorted runs.
+    let mut earlier: Vec<&(usize, RunRow)> = selection.recorded.iter().collect();
+    earlier.sort_by(|(ca, a), (cb, b)| {
+        (ca, &a.scenario, a.plan, a.run_index).cmp(&(cb, &b.scenario, b.plan, b.run_index))
+    });
+    for (cell, row) in earlier {
         if let Some(c) = cells.get_mut(*cell) {
             c.push(row)?;
         }

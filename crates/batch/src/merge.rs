@@ -16,6 +16,7 @@
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use csv::StringRecord;
 
@@ -50,7 +51,9 @@ fn refused(message: String) -> BatchError {
 struct ShardFile {
     path: PathBuf,
     reader: csv::Reader<std::fs::File>,
-    headers: StringRecord,
+    columns: Arc<Columns>,
+    record: StringRecord,
+    line: usize,
 }
 
 impl ShardFile {
@@ -74,65 +77,65 @@ impl ShardFile {
         Ok(ShardFile {
             path,
             reader,
-            headers,
+            columns: Columns::new(&headers),
+            record: StringRecord::new(),
+            line: 1,
         })
     }
 
-    /// The fields of every row, with its line number.
-    fn rows(self) -> Result<Vec<(usize, Fields)>, BatchError> {
-        let ShardFile {
-            path,
-            mut reader,
-            headers,
-        } = self;
-        let bad = |line: usize, message: &dyn std::fmt::Display| {
-            refused(format!("{}: line {line}: {message}", path.display()))
-        };
-        let mut rows = Vec::new();
-        let headers = Columns::new(&headers);
-        for (i, record) in reader.records().enumerate() {
-            let line = i + 2;
-            let record = record.map_err(|e| bad(line, &e))?;
-            let fields = Fields::with(&headers, &record).map_err(|m| bad(line, &m))?;
-            rows.push((line, fields));
+    /// The error of the row last read.
+    fn bad(&self, message: &dyn std::fmt::Display) -> BatchError {
+        refused(format!(
+            "{}: line {}: {message}",
+            self.path.display(),
+            self.line
+        ))
+    }
+
+    /// The fields of the next row (`None` at the end of the file).
+    fn next(&mut self) -> Result<Option<Fields>, BatchError> {
+        self.line += 1;
+        match self.reader.read_record(&mut self.record) {
+            Ok(false) => Ok(None),
+            Ok(true) => Fields::with(&self.columns, &self.record)
+                .map(Some)
+                .map_err(|m| self.bad(&m)),
+            Err(e) => Err(self.bad(&e)),
         }
-        Ok(rows)
     }
 }
 
-/// The rows of one shard directory, as `(cell, row)`.
-fn read_rows(dir: &Path, manifest: &Manifest) -> Result<Vec<(usize, RunRow)>, BatchError> {
-    let decode = |file: &Path, line: usize, fields: &Fields| {
-        fields
-            .decode()
-            .map_err(|m| refused(format!("{}: line {line}: {m}", file.display())))
-    };
+/// Hands every row of one shard directory to `each`, as `(cell, row)`, in the order of its
+/// files: one row in memory at a time.
+fn read_rows(
+    dir: &Path,
+    manifest: &Manifest,
+    mut each: impl FnMut(usize, RunRow) -> Result<(), BatchError>,
+) -> Result<(), BatchError> {
     let schema = manifest.config.schema();
     if manifest.config.sweep.is_some() {
         let columns = codec::columns(Layout::Journal, &schema);
-        let file = ShardFile::open(dir, SWEEP_RUNS_FILE, &columns)?;
-        let path = file.path.clone();
-        return file
-            .rows()?
-            .iter()
-            .map(|(line, fields)| decode(&path, *line, fields))
-            .collect();
+        let mut file = ShardFile::open(dir, SWEEP_RUNS_FILE, &columns)?;
+        while let Some(fields) = file.next()? {
+            let (cell, row) = fields.decode().map_err(|m| file.bad(&m))?;
+            each(cell, row)?;
+        }
+        return Ok(());
     }
-    let runs = ShardFile::open(dir, "runs.csv", &codec::columns(Layout::Runs, &schema))?;
-    let timing = ShardFile::open(dir, "timing.csv", &TIMING_COLUMNS)?;
-    let (runs_path, timing_path) = (runs.path.clone(), timing.path.clone());
-    let mut times = timing.rows()?.into_iter();
-    let mut rows = Vec::new();
-    for (line, mut fields) in runs.rows()? {
-        let bad_time = |m: &str| refused(format!("{}: line {line}: {m}", timing_path.display()));
-        let (_, time) = times.next().ok_or_else(|| bad_time("missing row"))?;
+    let mut runs = ShardFile::open(dir, "runs.csv", &codec::columns(Layout::Runs, &schema))?;
+    let mut timing = ShardFile::open(dir, "timing.csv", &TIMING_COLUMNS)?;
+    while let Some(mut fields) = runs.next()? {
+        let Some(time) = timing.next()? else {
+            return Err(timing.bad(&"missing row"));
+        };
         if !fields.same_run(&time) {
-            return Err(bad_time("does not match runs.csv"));
+            return Err(timing.bad(&"does not match runs.csv"));
         }
         fields.add_solve_times(&time);
-        rows.push(decode(&runs_path, line, &fields)?);
+        let (cell, row) = fields.decode().map_err(|m| runs.bad(&m))?;
+        each(cell, row)?;
     }
-    Ok(rows)
+    Ok(())
 }
 
 /// Checks that `shards` (directory, manifest) are every shard of one configuration, made by
@@ -271,13 +274,12 @@ pub fn merge(
         .map(|_| RowsBuilder::new(spill.clone(), config.draws.clone()))
         .collect();
     for (dir, m) in &shards {
-        let rows = read_rows(dir, m)?;
         let mut seen = BTreeSet::new();
-        for (cell, row) in &rows {
+        read_rows(dir, m, |cell, row| {
             scope
-                .check(*cell, row, m.shard)
+                .check(cell, &row, m.shard)
                 .map_err(|e| refused(format!("{}: {e}", dir.display())))?;
-            if !seen.insert((*cell, row.scenario.clone(), row.plan, row.run_index)) {
+            if !seen.insert((cell, row.scenario.clone(), row.plan, row.run_index)) {
                 return Err(refused(format!(
                     "{}: run {} of {} plan {} is recorded twice",
                     dir.display(),
@@ -286,7 +288,11 @@ pub fn merge(
                     row.plan
                 )));
             }
-        }
+            match cells.get_mut(cell) {
+                Some(c) => c.push(&row),
+                None => Ok(()),
+            }
+        })?;
         let expected = scope.count(m.shard);
         if seen.len() as u64 != expected {
             return Err(refused(format!(
@@ -295,11 +301,6 @@ pub fn merge(
                 m.shard,
                 seen.len()
             )));
-        }
-        for (cell, row) in &rows {
-            if let Some(c) = cells.get_mut(*cell) {
-                c.push(row)?;
-            }
         }
     }
     let settings = settings_of(config)?;

@@ -14,9 +14,10 @@
 //! row in record order ([`Rows::iter`]), one group in run order ([`Rows::stream`]), or the
 //! plans of a scenario side by side on their run indices ([`Rows::lockstep`]: the paired
 //! comparisons). The engine hands rows over in job order (scenario, then run index), so a
-//! fresh batch's groups are in run order as written. A group whose rows arrived out of run
-//! order (a resumed journal's rows before the new ones, a merge's shards one after the
-//! other) is read into memory once when the rows are finished, sorted and written again.
+//! fresh batch's groups are in run order as written. A group whose rows arrived as several
+//! sorted runs (a resumed journal's rows, then the new ones; a merge's shards one after the
+//! other) has them merged into one when the rows are finished, reading each run an extent
+//! at a time.
 
 use std::fmt;
 use std::fs::File;
@@ -107,7 +108,9 @@ struct Pending {
     group: Group,
     buffer: Vec<u8>,
     last_run: Option<u64>,
-    in_order: bool,
+    /// Where each sorted run of its rows after the first begins: an index into its extents
+    /// (a row that arrives before the last one's run index begins a new run).
+    runs: Vec<usize>,
 }
 
 /// The codec of the temporary file: the journal's layout with a batch's draw columns.
@@ -145,12 +148,59 @@ impl Codec {
 
     /// The rows of `group`, in the order they were written, a row at a time.
     fn stream<'a>(&'a self, group: Option<&'a Group>) -> Stream<'a> {
+        self.stream_extents(group.map_or(&[][..], |g| &g.extents))
+    }
+
+    /// The rows of `extents`, in order, a row at a time.
+    fn stream_extents<'a>(&'a self, extents: &'a [Extent]) -> Stream<'a> {
         Stream {
             codec: self,
-            extents: group.map_or(&[][..], |g| &g.extents).iter(),
+            extents: extents.iter(),
             reader: None,
             record: StringRecord::new(),
         }
+    }
+
+    /// The rows of `extents`, sorted runs of run indices beginning at the extents `runs`
+    /// (and at the first), merged into one sorted run (of two rows of one run index, the
+    /// earlier run's first) and written again: the new extents.
+    fn merge_runs(&self, extents: &[Extent], runs: &[usize]) -> Result<Vec<Extent>, BatchError> {
+        let starts = std::iter::once(0).chain(runs.iter().copied());
+        let ends = runs.iter().copied().chain(std::iter::once(extents.len()));
+        let mut streams: Vec<_> = starts
+            .zip(ends)
+            .map(|(a, b)| self.stream_extents(&extents[a..b]).peekable())
+            .collect();
+        let mut merged = Vec::new();
+        let mut bytes = Vec::new();
+        loop {
+            let mut next: Option<(usize, u64)> = None;
+            for (k, stream) in streams.iter_mut().enumerate() {
+                match stream.peek() {
+                    Some(Ok(row)) if next.is_none_or(|(_, run)| row.run_index < run) => {
+                        next = Some((k, row.run_index));
+                    }
+                    Some(Err(_)) => {
+                        if let Some(Err(e)) = stream.next() {
+                            return Err(e);
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            let Some((k, _)) = next else { break };
+            if let Some(Ok(row)) = streams[k].next() {
+                self.encode(&row, &mut bytes)?;
+            }
+            if bytes.len() >= EXTENT_BYTES {
+                merged.push(self.spill.append(&bytes)?);
+                bytes.clear();
+            }
+        }
+        if !bytes.is_empty() {
+            merged.push(self.spill.append(&bytes)?);
+        }
+        Ok(merged)
     }
 }
 
@@ -247,14 +297,20 @@ impl RowsBuilder {
                     },
                     buffer: Vec::new(),
                     last_run: None,
-                    in_order: true,
+                    runs: Vec::new(),
                 });
                 self.pending.len() - 1
             }
         };
         let p = &mut self.pending[at];
+        if p.last_run.is_some_and(|last| row.run_index <= last) {
+            if !p.buffer.is_empty() {
+                p.group.extents.push(self.codec.spill.append(&p.buffer)?);
+                p.buffer.clear();
+            }
+            p.runs.push(p.group.extents.len());
+        }
         self.codec.encode(row, &mut p.buffer)?;
-        p.in_order &= p.last_run.is_none_or(|last| last < row.run_index);
         p.last_run = Some(row.run_index);
         p.group.rows += 1;
         if row.metrics().is_none() {
@@ -287,23 +343,10 @@ impl RowsBuilder {
         let mut groups = Vec::with_capacity(self.pending.len());
         for p in self.pending {
             let mut group = p.group;
-            if !p.in_order {
-                // Rows of a resumed journal or of a merge's shards: sorted in memory, once.
-                let mut rows: Vec<RunRow> =
-                    self.codec.stream(Some(&group)).collect::<Result<_, _>>()?;
-                rows.sort_by_key(|r| r.run_index);
-                group.extents.clear();
-                let mut bytes = Vec::new();
-                for row in &rows {
-                    self.codec.encode(row, &mut bytes)?;
-                    if bytes.len() >= EXTENT_BYTES {
-                        group.extents.push(self.codec.spill.append(&bytes)?);
-                        bytes.clear();
-                    }
-                }
-                if !bytes.is_empty() {
-                    group.extents.push(self.codec.spill.append(&bytes)?);
-                }
+            // Rows of a resumed journal before the new ones, or of a merge's shards one
+            // after the other: sorted runs, merged into one.
+            if !p.runs.is_empty() {
+                group.extents = self.codec.merge_runs(&group.extents, &p.runs)?;
             }
             groups.push(group);
         }

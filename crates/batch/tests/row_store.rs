@@ -1,6 +1,7 @@
 //! The rows' store ([`phantasis_batch::store`]) gives back every row it was given, bit for
 //! bit, in record order (scenario in the batch's order, plan, run index), whatever the order
-//! they arrived in; and its side-by-side reading of the plans pairs exactly the rows a
+//! they arrived in (in order, scrambled, or in two sorted runs as from two shards, which the
+//! store merges); and its side-by-side reading of the plans pairs exactly the rows a
 //! brute-force index by run pairs.
 
 mod common;
@@ -107,7 +108,11 @@ fn rows_come_back_bit_for_bit_in_record_order_from_any_arrival_order() {
     let rows = all_rows();
     let draws = vec!["sensor.tp".to_string(), "suspect.s_m".to_string()];
     let expected = in_record_order(rows.clone());
-    for given in [rows.clone(), scrambled(&rows), expected.clone()] {
+    // As a merge gives them: the even run indices (one shard's file), then the odd ones.
+    let (even, odd): (Vec<RunRow>, Vec<RunRow>) =
+        rows.iter().cloned().partition(|r| r.run_index % 2 == 0);
+    let shards: Vec<RunRow> = even.into_iter().chain(odd).collect();
+    for given in [rows.clone(), scrambled(&rows), shards, expected.clone()] {
         let store = Rows::of(&given, draws.clone(), &infos()).expect("stored");
         assert_eq!(store.len(), expected.len());
         let back = store.to_vec().expect("read back");

@@ -18,12 +18,13 @@
 //!   object and step; [`MAX_HORIZON_STEPS`] steps and [`MAX_PLAN_OBJECTS`] objects keep one
 //!   solve within milliseconds to a second and a few MiB.
 //! - **One batch**: a batch keeps its rows in a temporary file (about 400 B a row on disk;
-//!   its memory does not grow with them), but the rows of a journal it resumes, or of one
-//!   shard of a merge, are read into memory to be checked and sorted (about 1 KiB a row), so
-//!   one process (one shard) runs at most [`MAX_BATCH_JOBS`] jobs (runs × plans × scenarios
-//!   × sweep cells): 2 GiB of rows to resume, 800 MB of temporary file. A bigger batch is
-//!   split into shards (`--shard K/N`), each within the limit. A batch holds one episode per
-//!   worker thread, at most [`MAX_THREADS`].
+//!   its memory does not grow with them), but the rows of a journal it resumes are read into
+//!   memory to be checked (about 1 KiB a row), and a merge keeps the keys of one shard's rows
+//!   to refuse a run recorded twice (about 100 B a row), so one process (one shard) runs at
+//!   most [`MAX_BATCH_JOBS`] jobs (runs × plans × scenarios × sweep cells): 2 GiB of rows to
+//!   resume, 800 MB of temporary file. A bigger batch is split into shards (`--shard K/N`),
+//!   each within the limit. A batch holds one episode per worker thread, at most
+//!   [`MAX_THREADS`].
 //!
 //! The numeric ranges keep numbers where the arithmetic means something: a planner step
 //! `ts` in [[`MIN_TS_S`], [`MAX_TS_S`]], positions within [`MAX_POSITION_M`] of the origin and
