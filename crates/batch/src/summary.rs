@@ -26,6 +26,7 @@ use crate::batch::Batch;
 use crate::error::BatchError;
 use crate::estimate::{Estimates, Pairs, Pass, Runs, Split, PASSES};
 use crate::metric::Metric;
+use crate::row::ScenarioInfo;
 use crate::stats::{Interval, Mean, PairedRate, Rate};
 
 /// Identifies the layout of `summary.json`.
@@ -119,101 +120,105 @@ pub struct Paired {
     pub means: Estimates<Mean>,
 }
 
-/// Computes every summary of `batch`, streaming its rows: the plans of a scenario side by
-/// side on their seeds ([`crate::store::Rows::lockstep`]), twice ([`PASSES`]).
+/// Computes every summary of `batch`, streaming its rows ([`scenario_summary`]).
 pub fn summarize(batch: &Batch) -> Result<Summary, BatchError> {
-    let plans = batch.settings.plans();
-    let mut scenarios = Vec::with_capacity(batch.scenarios.len());
-    for info in &batch.scenarios {
-        // Per ground truth (phantom, real): per plan its runs and failures, per pair of plans
-        // (every later one minus every earlier one) the pairs.
-        let mut runs: Vec<Vec<(Runs, u64)>> = (0..2)
-            .map(|_| plans.iter().map(|_| (Runs::new(Metric::ALL), 0)).collect())
-            .collect();
-        let order: Vec<(usize, usize)> = (0..plans.len())
-            .rev()
-            .flat_map(|i| (0..i).map(move |j| (i, j)))
-            .collect();
-        let mut pairs: Vec<Vec<Pairs>> = (0..2)
-            .map(|_| order.iter().map(|_| Pairs::new(Metric::ALL)).collect())
-            .collect();
-        for pass in PASSES {
-            batch.rows.lockstep(&info.name, plans, |rows| {
-                for (p, row) in rows.iter().enumerate() {
-                    let Some(row) = row else { continue };
-                    let Some(real) = row.suspect_real else {
-                        continue;
-                    };
-                    let (group, failed) = &mut runs[usize::from(real)][p];
-                    match row.metrics() {
-                        Some(m) => group.add(pass, m),
-                        None if pass == Pass::First => *failed += 1,
-                        None => {}
-                    }
-                }
-                for (k, &(i, j)) in order.iter().enumerate() {
-                    let (Some(x), Some(y)) = (&rows[i], &rows[j]) else {
-                        continue;
-                    };
-                    let (Some(mx), Some(my)) = (x.metrics(), y.metrics()) else {
-                        continue;
-                    };
-                    match (x.suspect_real, y.suspect_real) {
-                        (Some(a), Some(b)) if a == b => {
-                            pairs[usize::from(a)][k].add(pass, mx, my);
-                        }
-                        _ => {}
-                    }
-                }
-            })?;
-        }
-        let mut groups = Vec::new();
-        let mut paired = Vec::new();
-        for real in [false, true] {
-            for (&plan, (group, failed)) in plans.iter().zip(&runs[usize::from(real)]) {
-                groups.push(Group {
-                    plan,
-                    suspect_real: real,
-                    runs: group.n(),
-                    failed: *failed,
-                    rates: group.rates(),
-                    means: group.means(),
-                    splits: group.splits(),
-                });
-            }
-            for (&(i, j), p) in order.iter().zip(&pairs[usize::from(real)]) {
-                paired.push(Paired {
-                    plan: plans[i],
-                    baseline: plans[j],
-                    suspect_real: real,
-                    pairs: p.n(),
-                    rates: p.rates(),
-                    means: p.means(),
-                });
-            }
-        }
-        scenarios.push(ScenarioSummary {
-            scenario: info.name.clone(),
-            file: info.file.clone(),
-            content_hash: info.content_hash.clone(),
-            kind: info.kind,
-            set: info.set.clone(),
-            groups,
-            paired,
-        });
-    }
+    let scenarios = batch
+        .scenarios
+        .iter()
+        .map(|info| scenario_summary(batch, info))
+        .collect::<Result<_, _>>()?;
     Ok(Summary {
         format: SUMMARY_FORMAT,
         code_version: String::new(),
         base_seed: batch.settings.base_seed(),
         runs: batch.settings.runs(),
-        plans: plans.to_vec(),
+        plans: batch.settings.plans().to_vec(),
         confidence: 0.95,
         interrupted: batch.interrupted,
         runs_planned: batch.planned,
         runs_finished: batch.rows.len() as u64,
         runs_failed: batch.rows.failed_count() as u64,
         scenarios,
+    })
+}
+
+/// The summaries of scenario `info` in `batch`: its plans read side by side on their seeds
+/// ([`crate::store::Rows::lockstep`]), twice ([`PASSES`]).
+fn scenario_summary(batch: &Batch, info: &ScenarioInfo) -> Result<ScenarioSummary, BatchError> {
+    let plans = batch.settings.plans();
+    // Per ground truth (phantom, real): per plan its runs and failures, per pair of plans
+    // (every later one minus every earlier one) the pairs.
+    let mut runs: Vec<Vec<(Runs, u64)>> = (0..2)
+        .map(|_| plans.iter().map(|_| (Runs::new(Metric::ALL), 0)).collect())
+        .collect();
+    let order: Vec<(usize, usize)> = (0..plans.len())
+        .rev()
+        .flat_map(|i| (0..i).map(move |j| (i, j)))
+        .collect();
+    let mut pairs: Vec<Vec<Pairs>> = (0..2)
+        .map(|_| order.iter().map(|_| Pairs::new(Metric::ALL)).collect())
+        .collect();
+    for pass in PASSES {
+        batch.rows.lockstep(&info.name, plans, |rows| {
+            for (p, row) in rows.iter().enumerate() {
+                let Some(row) = row else { continue };
+                let Some(real) = row.suspect_real else {
+                    continue;
+                };
+                let (group, failed) = &mut runs[usize::from(real)][p];
+                match row.metrics() {
+                    Some(m) => group.add(pass, m),
+                    None if pass == Pass::First => *failed += 1,
+                    None => {}
+                }
+            }
+            for (k, &(i, j)) in order.iter().enumerate() {
+                let (Some(x), Some(y)) = (&rows[i], &rows[j]) else {
+                    continue;
+                };
+                let (Some(mx), Some(my)) = (x.metrics(), y.metrics()) else {
+                    continue;
+                };
+                match (x.suspect_real, y.suspect_real) {
+                    (Some(a), Some(b)) if a == b => pairs[usize::from(a)][k].add(pass, mx, my),
+                    _ => {}
+                }
+            }
+        })?;
+    }
+    let mut groups = Vec::new();
+    let mut paired = Vec::new();
+    for real in [false, true] {
+        for (&plan, (group, failed)) in plans.iter().zip(&runs[usize::from(real)]) {
+            groups.push(Group {
+                plan,
+                suspect_real: real,
+                runs: group.n(),
+                failed: *failed,
+                rates: group.rates(),
+                means: group.means(),
+                splits: group.splits(),
+            });
+        }
+        for (&(i, j), p) in order.iter().zip(&pairs[usize::from(real)]) {
+            paired.push(Paired {
+                plan: plans[i],
+                baseline: plans[j],
+                suspect_real: real,
+                pairs: p.n(),
+                rates: p.rates(),
+                means: p.means(),
+            });
+        }
+    }
+    Ok(ScenarioSummary {
+        scenario: info.name.clone(),
+        file: info.file.clone(),
+        content_hash: info.content_hash.clone(),
+        kind: info.kind,
+        set: info.set.clone(),
+        groups,
+        paired,
     })
 }
 

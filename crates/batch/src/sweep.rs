@@ -151,8 +151,8 @@ fn cell_rows(cell: &Cell, batch: &Batch) -> Result<Vec<CellRow>, BatchError> {
         .map(|i| (0..i).map(|_| SETS.map(|_| Pairs::new(swept()))).collect())
         .collect();
     let mut failed = vec![0_u64; plans.len()];
-    for info in &batch.scenarios {
-        for pass in PASSES {
+    for pass in PASSES {
+        for info in &batch.scenarios {
             batch.rows.lockstep(&info.name, plans, |rows| {
                 let finished: Vec<Option<&Metrics>> = rows
                     .iter()
