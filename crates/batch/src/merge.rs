@@ -4,9 +4,11 @@
 //! directories) shards of different configurations or code versions (or of another version
 //! than the merging program), shards of different `N` (their run indices overlap), a shard
 //! given twice, missing shards (naming them), and incomplete shards (stopped, or a row missing,
-//! duplicated or outside the shard). It then sorts the union of the rows and writes what the
-//! unsharded command writes, with the same functions: `mc` records, plots and logs, or the
-//! sweep's `sweep.csv`, figures and `runs.csv`. The global `k` worst runs of a plan are among the union
+//! duplicated or outside the shard). The rows go, a row at a time as each shard is read, to
+//! the merged batch's temporary file ([`crate::store`]), which merges each group's sorted
+//! runs (one per shard) into record order; the merge then writes what the unsharded command
+//! writes, with the same functions: `mc` records, plots and logs, or the sweep's
+//! `sweep.csv`, figures and `runs.csv`. The global `k` worst runs of a plan are among the union
 //! of each shard's `k` worst (the ranking is a total order), so the worst-run logs are copied
 //! from the shard that ran them; a log is a function of its run, so the bytes are those of
 //! the unsharded batch. `timing.csv` is the union of the shards' wall-clock solve times (their
