@@ -211,6 +211,17 @@ impl<'a> Line<'a> {
         }
     }
 
+    /// The line as CSV text, its line end included.
+    pub fn csv(&self) -> Result<Vec<u8>, std::io::Error> {
+        let mut writer = csv::WriterBuilder::new()
+            .has_headers(false)
+            .from_writer(Vec::new());
+        writer
+            .serialize(self)
+            .map_err(|e| std::io::Error::other(e.to_string()))?;
+        writer.into_inner().map_err(|e| e.into_error())
+    }
+
     /// The fields of the line, in the order of [`columns`].
     pub fn fields(&self) -> Vec<String> {
         let r = self.row;

@@ -184,16 +184,7 @@ fn verify(raw: &[u8]) -> Result<(), String> {
 }
 
 fn line_bytes(schema: &Schema, cell: usize, row: &RunRow) -> Result<Vec<u8>, std::io::Error> {
-    let mut writer = csv::WriterBuilder::new()
-        .has_headers(false)
-        .from_writer(Vec::new());
-    writer
-        .serialize(Line::journal(schema, cell, row))
-        .map_err(|e| std::io::Error::other(e.to_string()))?;
-    writer
-        .into_inner()
-        .map(sealed)
-        .map_err(|e| std::io::Error::other(e.to_string()))
+    Line::journal(schema, cell, row).csv().map(sealed)
 }
 
 /// The journal's column names: the codec's journal layout and the check.

@@ -22,6 +22,7 @@
 use std::fmt;
 use std::fs::File;
 use std::io::{Cursor, Read, Seek, SeekFrom, Write};
+use std::iter::Peekable;
 use std::sync::{Arc, Mutex};
 
 use csv::StringRecord;
@@ -82,6 +83,15 @@ impl Spill {
         Ok(extent)
     }
 
+    /// Appends `bytes` (if any) as the next of `extents`, and empties them.
+    fn seal(&self, bytes: &mut Vec<u8>, extents: &mut Vec<Extent>) -> Result<(), BatchError> {
+        if !bytes.is_empty() {
+            extents.push(self.append(bytes)?);
+            bytes.clear();
+        }
+        Ok(())
+    }
+
     fn read(&self, extent: Extent) -> Result<Vec<u8>, BatchError> {
         let mut held = self.file.lock().unwrap_or_else(|p| p.into_inner());
         let (file, _) = &mut *held;
@@ -123,13 +133,11 @@ struct Codec {
 
 impl Codec {
     fn encode(&self, row: &RunRow, out: &mut Vec<u8>) -> Result<(), BatchError> {
-        let line = Line::journal(&self.schema, 0, row);
-        let mut writer = csv::WriterBuilder::new()
-            .has_headers(false)
-            .buffer_capacity(4096)
-            .from_writer(out);
-        writer.write_record(line.fields()).map_err(spill_error)?;
-        writer.flush().map_err(spill_error)
+        let line = Line::journal(&self.schema, 0, row)
+            .csv()
+            .map_err(spill_error)?;
+        out.extend_from_slice(&line);
+        Ok(())
     }
 
     /// The reader of the rows of `extent`.
@@ -173,35 +181,37 @@ impl Codec {
             .collect();
         let mut merged = Vec::new();
         let mut bytes = Vec::new();
-        loop {
-            let mut next: Option<(usize, u64)> = None;
-            for (k, stream) in streams.iter_mut().enumerate() {
-                match stream.peek() {
-                    Some(Ok(row)) if next.is_none_or(|(_, run)| row.run_index < run) => {
-                        next = Some((k, row.run_index));
-                    }
-                    Some(Err(_)) => {
-                        if let Some(Err(e)) = stream.next() {
-                            return Err(e);
-                        }
-                    }
-                    _ => {}
-                }
-            }
-            let Some((k, _)) = next else { break };
+        while let Some((k, _)) = smallest(&mut streams)? {
             if let Some(Ok(row)) = streams[k].next() {
                 self.encode(&row, &mut bytes)?;
             }
             if bytes.len() >= EXTENT_BYTES {
-                merged.push(self.spill.append(&bytes)?);
-                bytes.clear();
+                self.spill.seal(&mut bytes, &mut merged)?;
             }
         }
-        if !bytes.is_empty() {
-            merged.push(self.spill.append(&bytes)?);
-        }
+        self.spill.seal(&mut bytes, &mut merged)?;
         Ok(merged)
     }
+}
+
+/// Of `streams`, the first whose next row has the smallest run index, with that index
+/// (`None` when every stream has ended); a stream's error ends the search.
+fn smallest(streams: &mut [Peekable<Stream<'_>>]) -> Result<Option<(usize, u64)>, BatchError> {
+    let mut next: Option<(usize, u64)> = None;
+    for (k, stream) in streams.iter_mut().enumerate() {
+        match stream.peek() {
+            Some(Ok(row)) if next.is_none_or(|(_, run)| row.run_index < run) => {
+                next = Some((k, row.run_index));
+            }
+            Some(Err(_)) => {
+                if let Some(Err(e)) = stream.next() {
+                    return Err(e);
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(next)
 }
 
 /// The rows of one scenario and plan, in run order, read an extent and decoded a row at a
@@ -304,10 +314,7 @@ impl RowsBuilder {
         };
         let p = &mut self.pending[at];
         if p.last_run.is_some_and(|last| row.run_index <= last) {
-            if !p.buffer.is_empty() {
-                p.group.extents.push(self.codec.spill.append(&p.buffer)?);
-                p.buffer.clear();
-            }
+            self.codec.spill.seal(&mut p.buffer, &mut p.group.extents)?;
             p.runs.push(p.group.extents.len());
         }
         self.codec.encode(row, &mut p.buffer)?;
@@ -317,9 +324,7 @@ impl RowsBuilder {
             self.failed += 1;
         }
         if p.buffer.len() >= EXTENT_BYTES {
-            let extent = self.codec.spill.append(&p.buffer)?;
-            p.group.extents.push(extent);
-            p.buffer.clear();
+            self.codec.spill.seal(&mut p.buffer, &mut p.group.extents)?;
         }
         Ok(())
     }
@@ -327,10 +332,7 @@ impl RowsBuilder {
     /// Writes every buffer out (and frees it).
     fn write_out(&mut self) -> Result<(), BatchError> {
         for p in &mut self.pending {
-            if !p.buffer.is_empty() {
-                let extent = self.codec.spill.append(&p.buffer)?;
-                p.group.extents.push(extent);
-            }
+            self.codec.spill.seal(&mut p.buffer, &mut p.group.extents)?;
             p.buffer = Vec::new();
         }
         Ok(())
@@ -353,7 +355,6 @@ impl RowsBuilder {
         let rank = |name: &str| scenarios.iter().position(|s| s.name == name);
         groups.sort_by_key(|g| (rank(&g.scenario), g.plan));
         Ok(Rows {
-            len: groups.iter().map(|g| g.rows).sum(),
             failed: self.failed,
             groups,
             codec: self.codec,
@@ -367,7 +368,6 @@ impl RowsBuilder {
 pub struct Rows {
     codec: Codec,
     groups: Vec<Group>,
-    len: usize,
     failed: usize,
 }
 
@@ -387,12 +387,12 @@ impl Rows {
 
     /// How many rows (runs that finished or failed).
     pub fn len(&self) -> usize {
-        self.len
+        self.groups.iter().map(|g| g.rows).sum()
     }
 
     /// Whether there are none.
     pub fn is_empty(&self) -> bool {
-        self.len == 0
+        self.len() == 0
     }
 
     /// How many of them failed.
@@ -424,24 +424,7 @@ impl Rows {
             .map(|&plan| self.stream(scenario, plan).peekable())
             .collect();
         let mut at: Vec<Option<RunRow>> = vec![None; plans.len()];
-        loop {
-            let mut next: Option<u64> = None;
-            for stream in &mut streams {
-                match stream.peek() {
-                    Some(Ok(row)) => {
-                        next = Some(next.map_or(row.run_index, |n| n.min(row.run_index)));
-                    }
-                    Some(Err(_)) => {
-                        if let Some(Err(e)) = stream.next() {
-                            return Err(e);
-                        }
-                    }
-                    None => {}
-                }
-            }
-            let Some(run) = next else {
-                return Ok(());
-            };
+        while let Some((_, run)) = smallest(&mut streams)? {
             for (stream, slot) in streams.iter_mut().zip(&mut at) {
                 *slot = match stream.peek() {
                     Some(Ok(row)) if row.run_index == run => stream.next().and_then(Result::ok),
@@ -450,6 +433,7 @@ impl Rows {
             }
             each(&at);
         }
+        Ok(())
     }
 
     /// Every row in record order, read an extent at a time.
